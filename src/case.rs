@@ -98,7 +98,9 @@ pub fn load_case(
     let controller = acf_controller::node_params::from_resolved(&resolved[2])
         .map_err(|e| ParamErrors(vec![locate(e, &resolved[2], NODES[2])]))?;
     // Checks that need the whole model (the blade must build) belong to validation too.
-    if let Err(m) = rotor_sim::blade::RigidBlade::new(&rotor) {
+    if let Err(m) = (0..rotor.rotor.blades)
+        .try_for_each(|b| rotor_sim::dynamics::Blade::new(&rotor, b).map(|_| ()))
+    {
         return Err(ParamErrors(vec![ParamError::new(m)
             .with_file(path)
             .with_node("rotor_sim")]));

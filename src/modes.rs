@@ -3,33 +3,77 @@
 
 use crate::case::Case;
 use crate::plots::{line_plot, Series};
-use rotor_sim::beam_modes::blade_modes;
+use rotor_sim::structure::{family_modes, BladeStructure, Family, RITZ_FUNCTIONS};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
-const COUNTS: (usize, usize, usize) = (3, 2, 2);
+const COUNTS: [(Family, &str, usize); 3] = [
+    (Family::Flap, "flap", 3),
+    (Family::Lag, "lag", 2),
+    (Family::Torsion, "torsion", 2),
+];
+
+/// (kind, index, frequency per rev in nominal Omega) at a fraction `speed` of the
+/// nominal rotor speed.
+fn modes_at(s: &BladeStructure, speed: f64) -> Result<Vec<(&'static str, usize, f64)>, String> {
+    let mut out = Vec::new();
+    for (fam, name, n) in COUNTS {
+        for (i, m) in family_modes(s, fam, RITZ_FUNCTIONS, speed)?
+            .iter()
+            .take(n)
+            .enumerate()
+        {
+            out.push((name, i + 1, m.frequency));
+        }
+    }
+    Ok(out)
+}
 
 /// The table, the JSON and the plot files.
 pub fn run(case: &Case, out: &Path) -> Result<(String, serde_json::Value, Vec<PathBuf>), String> {
-    let r = &case.rotor.rotor;
-    let modes = blade_modes(r.ei_flap, r.ei_lag, r.gj, r.km1, r.km2, 1.0, COUNTS);
-    let mut table = String::from("mode        frequency (per rev, nominal rotor speed)\n");
+    // The elastic blade of the case (blade 1 with its per-blade factors), whatever
+    // blade.model the run uses: the rigid blade is matched to this one.
+    let s = rotor_sim::elastic::structure_of(&case.rotor, 0)?;
+    let modes = modes_at(&s, 1.0)?;
+    let found = case.rotor.elastic.target_frequencies;
+    let mut table = String::new();
+    if let Some(t) = found {
+        table.push_str(&format!(
+            "stiffnesses found from the target frequencies {:.3} (flap), {:.3} (lag), {:.3} (torsion) per rev:\n",
+            t[0], t[1], t[2]
+        ));
+    } else {
+        table.push_str("stiffnesses:\n");
+    }
+    table.push_str(&format!(
+        "  EI_y/(m Omega^2 R^4) {:.6}  EI_z/(m Omega^2 R^4) {:.6}  GJ/(m Omega^2 R^4) {:.6}  (hub offset e/R {:.3}{})\n",
+        s.uniform.ei_flap * s.stiffness_scale,
+        s.uniform.ei_lag * s.stiffness_scale,
+        s.uniform.gj * s.stiffness_scale,
+        s.e,
+        if s.table.r.is_empty() { "" } else { "; factors on the blade.sections table" }
+    ));
+    table.push_str("mode        frequency (per rev, nominal rotor speed)\n");
     for (k, i, f) in &modes {
-        table.push_str(&format!("{:<8} {i}   {f:.4}\n", k.name()));
+        table.push_str(&format!("{k:<8} {i}   {f:.4}\n"));
     }
     let value = json!({
-        "modes": modes.iter().map(|(k, i, f)| json!({"kind": k.name(), "index": i, "frequency_per_rev": f})).collect::<Vec<_>>(),
-        "blade": "uniform elastic blade of the case (Rayleigh-Ritz on 9 cantilever modes; torsion in closed form)",
+        "modes": modes.iter().map(|(k, i, f)| json!({"kind": k, "index": i, "frequency_per_rev": f})).collect::<Vec<_>>(),
+        "blade": "elastic blade of the case (Rayleigh-Ritz on 9 cantilever / shaft functions, hub offset and spanwise properties)",
+        "structure": {"hub_offset": s.e, "ei_flap": s.uniform.ei_flap * s.stiffness_scale,
+                      "ei_lag": s.uniform.ei_lag * s.stiffness_scale, "gj": s.uniform.gj * s.stiffness_scale,
+                      "from_target_frequencies": found.map(|t| t.to_vec()),
+                      "tension_torsion": s.tension_torsion},
     });
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let speeds: Vec<f64> = (0..=48).map(|i| i as f64 * 0.025).collect();
-    let fan: Vec<Vec<(rotor_sim::beam_modes::ModeKind, usize, f64)>> = speeds
+    let fan = speeds
         .iter()
-        .map(|s| blade_modes(r.ei_flap, r.ei_lag, r.gj, r.km1, r.km2, *s, COUNTS))
-        .collect();
+        .map(|sp| modes_at(&s, *sp))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut series: Vec<Series> = (0..modes.len())
         .map(|m| Series {
-            label: format!("{} {}", modes[m].0.name(), modes[m].1),
+            label: format!("{} {}", modes[m].0, modes[m].1),
             points: speeds
                 .iter()
                 .zip(&fan)

@@ -143,6 +143,27 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
                "torsion_frequency_per_rev": m.torsion_frequency, "hinge_offset": m.hinge_offset,
                "flap_mode_first_moment": m.flap_first_moment, "springs": m.springs})
     });
+    let elastic = (0..nb)
+        .map(|b| rotor_sim::elastic::ElasticBlade::new(&case.rotor, b))
+        .collect::<Result<Vec<_>, _>>()
+        .ok()
+        .filter(|_| case.rotor.blade_model == rotor_sim::config::BladeModel::Elastic)
+        .map(|blades| {
+            json!(blades.iter().map(|e| {
+                let s = &e.structure;
+                json!({"hub_offset": s.e,
+                       "ei_flap": s.uniform.ei_flap * s.stiffness_scale,
+                       "ei_lag": s.uniform.ei_lag * s.stiffness_scale,
+                       "gj": s.uniform.gj * s.stiffness_scale,
+                       "mass_scale": s.mass_scale,
+                       "modes": e.modes.iter().map(|m| json!({"kind": format!("{:?}", m.family).to_lowercase(),
+                                                              "frequency_per_rev": m.frequency})).collect::<Vec<_>>()})
+            }).collect::<Vec<_>>())
+        });
+    let blade_model = match case.rotor.blade_model {
+        rotor_sim::config::BladeModel::Rigid => "rigid",
+        rotor_sim::config::BladeModel::Elastic => "elastic",
+    };
     let inflow = match case.rotor.inflow_model {
         rotor_sim::config::InflowModel::Uniform => "uniform",
         rotor_sim::config::InflowModel::Linear => "linear",
@@ -152,7 +173,7 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
         "params_file": case.params_file.display().to_string(),
         "git_commit": git,
         "resolved_parameters": resolved_json(case),
-        "models": {"blade": "rigid", "aero": "quasisteady", "inflow": inflow,
+        "models": {"blade": blade_model, "aero": "quasisteady", "inflow": inflow,
                    "solver": "time_domain_rk4_periodic_shooting"},
         "advance_ratio": case.rotor.flight.advance_ratio,
         "revolutions": revolutions,
@@ -169,7 +190,8 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
         "flap_power_si": power_si,
         "controller": {"steps": rec.steps(), "converged": rec.converged()},
         "blades": nb,
-        "rigid_blade": matching,
+        "rigid_blade": if blade_model == "rigid" { matching } else { None },
+        "elastic_blade": elastic,
         "scaling": {"force_n": case.scaling.force(), "moment_nm": case.scaling.moment(),
                     "power_w": case.scaling.power(), "tip_mach": case.scaling.tip_mach(),
                     "blade_mass_per_length_kg_m": case.scaling.mass_per_length_kg_m},

@@ -161,6 +161,10 @@ fn dds_loop_scenarios() {
             "--quiet",
             "-p",
             "rotor_sim:lockstep.timeout_s:=3.0",
+            // Paced at real time (about 22 s for the case), so the kill lands mid-run
+            // however fast the machine integrates.
+            "-p",
+            "rotor_sim:run.realtime:=true",
             "--out-dir",
         ])
         .arg(&d_kill)
@@ -169,8 +173,21 @@ fn dds_loop_scenarios() {
         .spawn()
         .unwrap();
     let t0 = Instant::now();
-    std::thread::sleep(Duration::from_secs(4));
     let exe = Path::new(ACF).with_file_name("acf_controller");
+    let running = || {
+        Command::new("pgrep")
+            .arg("-f")
+            .arg(exe.to_str().unwrap())
+            .stdout(Stdio::null())
+            .status()
+            .map(|s| s.success())
+            .unwrap_or(false)
+    };
+    while !running() && t0.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    // A few revolutions into the loop, so that the bag has some before the kill.
+    std::thread::sleep(Duration::from_secs(2));
     let k = Command::new("pkill")
         .arg("-f")
         .arg(exe.to_str().unwrap())

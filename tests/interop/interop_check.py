@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import pathlib
 import re
 import subprocess
@@ -393,7 +394,25 @@ def check_node_list(R: Results, peer: Peer, want: set[str], timeout: float,
     seen = peer.node_names()
     missing = sorted(want - seen)
     return R.check(f"node list shows {sorted(want)}", not missing,
-                   f"missing {missing}; seen {sorted(seen)}{detail()}")
+                   f"missing {missing}; seen {sorted(seen)}{graph_state(peer.node)}{detail()}")
+
+
+def graph_state(node) -> str:
+    """What rclpy has discovered, for a failed discovery check: topics and their endpoints.
+
+    A topic with endpoints but no node names means the DDS participants were found but
+    their ROS graph information (ros_discovery_info) was not; no topics at all means SPDP
+    discovery itself failed.
+    """
+    lines = []
+    for t, types in sorted(node.get_topic_names_and_types()):
+        pubs = node.get_publishers_info_by_topic(t)
+        subs = node.get_subscriptions_info_by_topic(t)
+        names = sorted({f"{e.node_namespace.rstrip('/')}/{e.node_name}" for e in pubs + subs})
+        lines.append(f"  {t} {types}: {len(pubs)} pub, {len(subs)} sub, nodes {names}")
+    transports = os.environ.get("FASTDDS_BUILTIN_TRANSPORTS", "(Fast DDS default)")
+    return (f"\n  rclpy graph ({len(lines)} topics, transports {transports}, "
+            f"ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')}):\n" + "\n".join(lines))
 
 
 def check_topic_types(R: Results, node, ns: str, want: dict[str, str], timeout: float) -> bool:

@@ -36,6 +36,11 @@ passed=$((passed + 1))
 # shellcheck disable=SC1090
 . "$ENV_FILE"
 export ACF_BIN_DIR="$BIN"
+# Fast DDS over UDP only. Its default adds a shared-memory transport whose segments live in
+# /dev/shm, which `unshare -rn` does not isolate: two suites running at once in two
+# namespaces could see each other's participants through it. RustDDS has no shared memory,
+# so UDP is the only transport the acf nodes speak anyway.
+export FASTDDS_BUILTIN_TRANSPORTS=UDPv4
 
 # A private network namespace with only loopback, multicast routed to it.
 in_netns() {

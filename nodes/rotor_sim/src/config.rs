@@ -7,6 +7,41 @@
 pub enum BladeModel {
     /// Rigid blade with spring-restrained flap, lag and feathering hinges (`blade.rs`).
     Rigid,
+    /// Elastic hingeless blade on rotating Galerkin modes (`elastic.rs`).
+    Elastic,
+}
+
+/// Data of the elastic blade (blade model `elastic`) beyond `RotorData`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElasticData {
+    /// Hub offset e / R: the blade is clamped at r = e (Table 1: 0; Table 2: 0.106).
+    pub hub_offset: f64,
+    /// Galerkin modes (flap, lag, torsion), each at most 9.
+    pub modes: [usize; 3],
+    /// Spanwise properties (empty: uniform from `RotorData`).
+    pub sections: crate::structure::SectionTable,
+    /// First flap, lag and torsion frequencies per rev the stiffnesses are found from.
+    pub target_frequencies: Option<[f64; 3]>,
+    /// Include the tension-torsion term T k_A^2 phi' (see `structure`).
+    pub tension_torsion: bool,
+    /// Per-blade factor on the stiffnesses (empty: all 1).
+    pub per_blade_stiffness: Vec<f64>,
+    /// Per-blade factor on the mass per length (empty: all 1).
+    pub per_blade_mass: Vec<f64>,
+}
+
+impl Default for ElasticData {
+    fn default() -> Self {
+        ElasticData {
+            hub_offset: 0.0,
+            modes: [3, 2, 2],
+            sections: Default::default(),
+            target_frequencies: None,
+            tension_torsion: false,
+            per_blade_stiffness: Vec::new(),
+            per_blade_mass: Vec::new(),
+        }
+    }
 }
 
 /// Aerodynamic model.
@@ -161,6 +196,8 @@ pub struct RotorConfig {
     pub inflow_model: InflowModel,
     /// Rotor and blade data.
     pub rotor: RotorData,
+    /// Elastic-blade data.
+    pub elastic: ElasticData,
     /// Flap data.
     pub flap: FlapData,
     /// Flight condition and helicopter.
@@ -199,6 +236,7 @@ impl Default for RotorConfig {
                 ac_offset: 0.0,
                 damping: [0.0, 0.0, 0.0],
             },
+            elastic: ElasticData::default(),
             flap: FlapData {
                 center: 0.75,
                 span: 0.12,

@@ -64,7 +64,36 @@ pub fn declarations() -> Vec<ParamDecl> {
             "aerodynamic-centre offset x_A/c ahead of the elastic axis (not in Table 1; 0: elastic axis at c/4)",
         )
         .range(-0.25, 0.25),
-        ParamDecl::string("blade.model", "rigid", "blade structural model").one_of(&["rigid"]),
+        ParamDecl::string("blade.model", "rigid", "blade structural model: rigid (hinged, matched) or elastic (hingeless, Galerkin modes)")
+            .one_of(&["rigid", "elastic"]),
+        ParamDecl::double("blade.hub_offset", 0.0, "elastic blade: hub offset e/R where the blade is clamped (Table 1: L_b = 1, so 0; Table 2: 0.106)")
+            .range(0.0, 0.49),
+        ParamDecl::integer("blade.modes.flap", 3, "elastic blade: flap modes in the Galerkin basis (paper section 4.3: 3)").int_range(0, 9),
+        ParamDecl::integer("blade.modes.lag", 2, "elastic blade: lag modes (paper section 4.3: 2)").int_range(0, 9),
+        ParamDecl::integer("blade.modes.torsion", 2, "elastic blade: torsion modes (paper section 4.3: 2)").int_range(0, 9),
+        ParamDecl::bool(
+            "blade.tension_torsion",
+            false,
+            "elastic blade: include the tension-torsion term T k_A^2 phi' (off: Table 1's 3.18/rev torsion frequency is reproduced without it)",
+        ),
+        ParamDecl::double_array("blade.sections.r", &[], "elastic blade: radial stations r/R of the spanwise property table (empty: uniform blade)"),
+        ParamDecl::double_array("blade.sections.mass", &[], "elastic blade: mass per length / m at blade.sections.r (empty: 1)"),
+        ParamDecl::double_array("blade.sections.ei_flap", &[], "elastic blade: EI_y/(m Omega^2 R^4) at blade.sections.r (empty: rotor.ei_flap)"),
+        ParamDecl::double_array("blade.sections.ei_lag", &[], "elastic blade: EI_z/(m Omega^2 R^4) at blade.sections.r (empty: rotor.ei_lag)"),
+        ParamDecl::double_array("blade.sections.gj", &[], "elastic blade: GJ/(m Omega^2 R^4) at blade.sections.r (empty: rotor.gj)"),
+        ParamDecl::double_array(
+            "blade.target_frequencies",
+            &[],
+            "elastic blade: first flap, lag and torsion frequencies per rev to find EI_y, EI_z, GJ from (empty: use the stiffnesses)",
+        )
+        .array_len(0, 3)
+        .check("empty or 3 values", |v| match v.array_len() {
+            Some(0) | Some(3) => Ok(()),
+            Some(n) => Err(format!("has {n} values; give none or flap, lag and torsion")),
+            None => Ok(()),
+        }),
+        ParamDecl::double_array("blade.per_blade.stiffness_scale", &[], "elastic blade: factor on EI_y, EI_z, GJ per blade (empty: all 1)"),
+        ParamDecl::double_array("blade.per_blade.mass_scale", &[], "elastic blade: factor on the mass per length per blade (empty: all 1)"),
         ParamDecl::double_array("blade.damping_ratio", &r.damping, "structural damping ratios of the flap, lag and torsion hinge modes")
             .array_len(3, 3)
             .check("ratios from 0 to 1", |v| match v {
@@ -166,10 +195,37 @@ fn deg(v: f64) -> f64 {
 
 /// The model's configuration, SI scaling and run settings from resolved parameters.
 pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings), ParamError> {
-    let mut c = RotorConfig::default();
-    // One blade model so far; reading the parameter still validates it.
-    p.str("blade.model")?;
-    c.blade_model = BladeModel::Rigid;
+    let mut c = RotorConfig {
+        blade_model: if p.str("blade.model")? == "elastic" {
+            BladeModel::Elastic
+        } else {
+            BladeModel::Rigid
+        },
+        ..Default::default()
+    };
+    let el = &mut c.elastic;
+    el.hub_offset = p.f64("blade.hub_offset")?;
+    el.modes = [
+        p.usize("blade.modes.flap")?,
+        p.usize("blade.modes.lag")?,
+        p.usize("blade.modes.torsion")?,
+    ];
+    el.tension_torsion = p.bool("blade.tension_torsion")?;
+    el.sections = crate::structure::SectionTable {
+        r: p.f64_array("blade.sections.r")?.to_vec(),
+        mass: p.f64_array("blade.sections.mass")?.to_vec(),
+        ei_flap: p.f64_array("blade.sections.ei_flap")?.to_vec(),
+        ei_lag: p.f64_array("blade.sections.ei_lag")?.to_vec(),
+        gj: p.f64_array("blade.sections.gj")?.to_vec(),
+    };
+    let tf = p.f64_array("blade.target_frequencies")?;
+    el.target_frequencies = if tf.len() == 3 {
+        Some([tf[0], tf[1], tf[2]])
+    } else {
+        None
+    };
+    el.per_blade_stiffness = p.f64_array("blade.per_blade.stiffness_scale")?.to_vec();
+    el.per_blade_mass = p.f64_array("blade.per_blade.mass_scale")?.to_vec();
     c.aero_model = AeroModel::Quasisteady;
     c.inflow_model = if p.str("inflow.model")? == "linear" {
         InflowModel::Linear
@@ -309,5 +365,20 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
         state_decimation: p.usize("live.decimation")?.max(1),
         realtime: p.bool("run.realtime")?,
     };
+    if c.blade_model == BladeModel::Elastic {
+        for blade in 0..c.rotor.blades {
+            crate::elastic::ElasticBlade::new(&c, blade).map_err(|m| {
+                // The messages start with the parameter they are about.
+                let key = m
+                    .split_whitespace()
+                    .next()
+                    .map(|w| w.split('[').next().unwrap_or(w).trim_end_matches(':'))
+                    .filter(|w| w.contains('.'))
+                    .unwrap_or("blade.model")
+                    .to_string();
+                ParamError::new(format!("elastic blade {}: {m}", blade + 1)).with_key(&key)
+            })?;
+        }
+    }
     Ok((c, scaling, run))
 }

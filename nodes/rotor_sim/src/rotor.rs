@@ -14,13 +14,20 @@
 //!   one Newton step -J^-1 f_t on the mean hub loads, with the trim Jacobian J
 //!   computed once by finite differences on settled periodic responses.
 
-use crate::blade::{BladeInput, BladeOutput, RigidBlade};
+use crate::blade::{BladeInput, BladeOutput};
 use crate::config::{InflowModel, RotorConfig};
+use crate::dynamics::Blade;
 use crate::flap::{FlapHarmonics, FlapSchedule};
 use crate::inflow::{drees, glauert, InflowState};
 use crate::trim::{Helicopter, TrimVars, TRIM_NAMES};
-use nalgebra::{Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 use std::f64::consts::PI;
+
+/// Periodicity and inflow tolerance of the settled responses the trim Jacobian is
+/// differenced on. The finite-difference step moves the loads by about 1e-3 of their
+/// size, so settling to 1e-7 keeps the Jacobian's error near 1e-4 relative, far below
+/// what a Newton iteration on it needs; tighter only costs revolutions.
+const JACOBIAN_SETTLE_TOL: f64 = 1e-7;
 
 /// Why a simulation stopped.
 #[derive(Clone, Debug, PartialEq)]
@@ -84,8 +91,8 @@ pub struct RevolutionResult {
     pub flap_power: Vec<Vec<f64>>,
     /// Sectional lift at the outermost station per blade per step.
     pub tip_lift: Vec<Vec<f64>>,
-    /// Blade states [beta, zeta, phi, rates] per blade per step.
-    pub blade_states: Vec<Vec<[f64; 6]>>,
+    /// Flap, lag and twist angles per blade per step, rad (`Blade::angles`).
+    pub blade_angles: Vec<Vec<[f64; 3]>>,
     /// Mean hub loads over the revolution.
     pub mean_hub: [f64; 6],
     /// Largest change of a blade state over the revolution.
@@ -106,10 +113,10 @@ pub struct RevolutionResult {
 #[derive(Clone, Debug)]
 pub struct Rotor {
     cfg: RotorConfig,
-    blade: RigidBlade,
+    blades: Vec<Blade>,
     heli: Helicopter,
     revolution: u64,
-    states: Vec<[f64; 6]>,
+    states: Vec<Vec<f64>>,
     trim: TrimVars,
     trim_jacobian: Option<Matrix6<f64>>,
     trim_iteration: u32,
@@ -117,11 +124,16 @@ pub struct Rotor {
     inflow: InflowState,
     flap: FlapSchedule,
     pending_flap: Option<FlapHarmonics>,
-    monodromy: Vec<Option<Matrix6<f64>>>,
+    monodromy: Vec<Option<DMatrix<f64>>>,
     last_corrected_residual: Vec<f64>,
+    /// The trim moved at the last boundary: this revolution's residual reflects the
+    /// new controls, not the quality of the monodromy matrix.
+    trim_moved: bool,
+    /// Change of the uniform inflow at the last boundary.
+    inflow_step: f64,
 }
 
-fn max_abs_diff(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
@@ -131,18 +143,20 @@ fn max_abs_diff(a: &[f64; 6], b: &[f64; 6]) -> f64 {
 impl Rotor {
     /// Build the rotor, trimmed to the initial guess, with zero flap.
     pub fn new(cfg: RotorConfig) -> Result<Self, String> {
-        let blade = RigidBlade::new(&cfg)?;
-        let heli = Helicopter::new(&cfg);
-        let trim = cfg.trim.initial.unwrap_or_else(|| heli.initial_guess(&cfg));
         let nb = cfg.rotor.blades;
         if nb == 0 {
             return Err("rotor.blades must be at least 1".into());
         }
+        let blades = (0..nb)
+            .map(|b| Blade::new(&cfg, b))
+            .collect::<Result<Vec<_>, _>>()?;
+        let heli = Helicopter::new(&cfg);
+        let trim = cfg.trim.initial.unwrap_or_else(|| heli.initial_guess(&cfg));
         let mut rotor = Rotor {
-            blade,
+            states: blades.iter().map(|b| vec![0.0; b.states()]).collect(),
+            blades,
             heli,
             revolution: 0,
-            states: vec![[0.0; 6]; nb],
             trim,
             trim_jacobian: None,
             trim_iteration: 0,
@@ -156,6 +170,8 @@ impl Rotor {
             pending_flap: None,
             monodromy: vec![None; nb],
             last_corrected_residual: vec![f64::INFINITY; nb],
+            trim_moved: false,
+            inflow_step: 0.0,
             cfg,
         };
         let ct = rotor.cfg.flight.weight_coefficient;
@@ -168,9 +184,14 @@ impl Rotor {
         &self.cfg
     }
 
-    /// The rigid blade (its matching to the elastic blade).
-    pub fn blade(&self) -> &RigidBlade {
-        &self.blade
+    /// Blade 0's dynamics (rigid: its matching to the elastic blade).
+    pub fn blade(&self) -> &Blade {
+        &self.blades[0]
+    }
+
+    /// Every blade's dynamics.
+    pub fn blades(&self) -> &[Blade] {
+        &self.blades
     }
 
     /// The helicopter around the rotor.
@@ -256,39 +277,31 @@ impl Rotor {
         &self,
         blade: usize,
         t: f64,
-        x: &[f64; 6],
+        x: &[f64],
         v: Vector3<f64>,
         out: Option<&mut BladeOutput>,
-    ) -> [f64; 6] {
+    ) -> Vec<f64> {
         let h = self.dt();
-        let add = |x: &[f64; 6], k: &[f64; 6], s: f64| {
-            let mut y = *x;
-            for i in 0..6 {
-                y[i] += s * k[i];
-            }
-            y
+        let dyn_ = &self.blades[blade];
+        let n = x.len();
+        let add = |x: &[f64], k: &[f64], s: f64| -> Vec<f64> {
+            x.iter().zip(k).map(|(a, b)| a + s * b).collect()
         };
-        let k1 = self
-            .blade
-            .derivatives(x, &self.blade_input(t, blade, v), out);
-        let k2 = self.blade.derivatives(
-            &add(x, &k1, 0.5 * h),
-            &self.blade_input(t + 0.5 * h, blade, v),
+        let (mut k1, mut k2, mut k3, mut k4) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        dyn_.derivatives(x, &self.blade_input(t, blade, v), out, &mut k1);
+        let mid = self.blade_input(t + 0.5 * h, blade, v);
+        dyn_.derivatives(&add(x, &k1, 0.5 * h), &mid, None, &mut k2);
+        dyn_.derivatives(&add(x, &k2, 0.5 * h), &mid, None, &mut k3);
+        dyn_.derivatives(
+            &add(x, &k3, h),
+            &self.blade_input(t + h, blade, v),
             None,
+            &mut k4,
         );
-        let k3 = self.blade.derivatives(
-            &add(x, &k2, 0.5 * h),
-            &self.blade_input(t + 0.5 * h, blade, v),
-            None,
-        );
-        let k4 = self
-            .blade
-            .derivatives(&add(x, &k3, h), &self.blade_input(t + h, blade, v), None);
-        let mut y = *x;
-        for i in 0..6 {
-            y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        y
+        (0..n)
+            .map(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+            .collect()
     }
 
     fn time(&self, rev: u64, step: usize) -> f64 {
@@ -297,9 +310,9 @@ impl Rotor {
     }
 
     /// Integrate one blade over revolution `rev` from x0, without outputs.
-    fn integrate_blade(&self, blade: usize, rev: u64, x0: &[f64; 6]) -> [f64; 6] {
+    fn integrate_blade(&self, blade: usize, rev: u64, x0: &[f64]) -> Vec<f64> {
         let v = self.heli.free_stream(&self.trim);
-        let mut x = *x0;
+        let mut x = x0.to_vec();
         for j in 0..self.cfg.solver.steps_per_rev {
             x = self.step_blade(blade, self.time(rev, j), &x, v, None);
         }
@@ -307,20 +320,15 @@ impl Rotor {
     }
 
     /// Monodromy matrix of one blade over revolution `rev` by forward differences.
-    fn monodromy_of(
-        &self,
-        blade: usize,
-        rev: u64,
-        x0: &[f64; 6],
-        x_end: &[f64; 6],
-    ) -> Matrix6<f64> {
-        let mut m = Matrix6::zeros();
-        for i in 0..6 {
+    fn monodromy_of(&self, blade: usize, rev: u64, x0: &[f64], x_end: &[f64]) -> DMatrix<f64> {
+        let n = x0.len();
+        let mut m = DMatrix::zeros(n, n);
+        for i in 0..n {
             let h = 1e-6 * (1.0 + x0[i].abs());
-            let mut xp = *x0;
+            let mut xp = x0.to_vec();
             xp[i] += h;
             let xe = self.integrate_blade(blade, rev, &xp);
-            for r in 0..6 {
+            for r in 0..n {
                 m[(r, i)] = (xe[r] - x_end[r]) / h;
             }
         }
@@ -358,7 +366,7 @@ impl Rotor {
             hinge_moment: vec![Vec::with_capacity(n); nb],
             flap_power: vec![Vec::with_capacity(n); nb],
             tip_lift: vec![Vec::with_capacity(n); nb],
-            blade_states: vec![Vec::with_capacity(n); nb],
+            blade_angles: vec![Vec::with_capacity(n); nb],
             trim: self.trim,
             inflow: self.inflow,
             ..Default::default()
@@ -372,13 +380,14 @@ impl Rotor {
                 let input = self.blade_input(t, b, v);
                 let next = self.step_blade(b, t, x, v, Some(&mut o));
                 if let Some(bad) = next.iter().position(|s| !s.is_finite() || s.abs() > 10.0) {
+                    let names = self.blades[b].state_names();
                     return Err(SimError::Diverged {
                         revolution: k,
                         step: j,
                         blade: b,
                         what: format!(
                             "state {} reached {:e}",
-                            ["beta", "zeta", "phi", "beta_dot", "zeta_dot", "phi_dot"][bad],
+                            names.get(bad).map(String::as_str).unwrap_or("?"),
                             next[bad]
                         ),
                     });
@@ -403,7 +412,7 @@ impl Rotor {
                 res.hinge_moment[b].push(o.hinge_moment);
                 res.flap_power[b].push(o.flap_power);
                 res.tip_lift[b].push(o.tip_lift);
-                res.blade_states[b].push(*x);
+                res.blade_angles[b].push(self.blades[b].angles(x));
                 *x = next;
             }
             if let Some(i) = hub.iter().position(|h| !h.is_finite()) {
@@ -433,16 +442,25 @@ impl Rotor {
                 if r < 1e-13 {
                     continue;
                 }
-                if r > 0.2 * self.last_corrected_residual[b] {
+                // The chord method's contraction test means something only for an
+                // unchanged problem: while the autopilot moves the controls, or the
+                // inflow relaxes by more than a tenth of the residual, the residual
+                // mostly measures that move, and renewing the matrix (2 n extra
+                // revolutions) buys nothing.
+                let problem_moved = self.trim_moved || self.inflow_step > 0.1 * r;
+                if r > 0.2 * self.last_corrected_residual[b] && !problem_moved {
                     self.monodromy[b] = None;
                 }
                 if self.monodromy[b].is_none() {
                     self.monodromy[b] = Some(self.monodromy_of(b, k, &x_start[b], &states[b]));
                 }
-                let m = self.monodromy[b].unwrap_or_else(Matrix6::zeros);
-                let d = Vector6::from_iterator((0..6).map(|i| states[b][i] - x_start[b][i]));
-                if let Some(dx) = (Matrix6::identity() - m).lu().solve(&d) {
-                    for i in 0..6 {
+                let ns = states[b].len();
+                let m = self.monodromy[b]
+                    .clone()
+                    .unwrap_or_else(|| DMatrix::zeros(ns, ns));
+                let d = DVector::from_iterator(ns, (0..ns).map(|i| states[b][i] - x_start[b][i]));
+                if let Some(dx) = (DMatrix::identity(ns, ns) - m).lu().solve(&d) {
+                    for i in 0..ns {
                         next_states[b][i] = x_start[b][i] + dx[i];
                     }
                 }
@@ -473,11 +491,15 @@ impl Rotor {
                 self.trim[i] -= scale * dq[i];
             }
             self.trim_iteration += 1;
+            self.trim_moved = true;
+        } else {
+            self.trim_moved = false;
         }
         res.trim_iteration = self.trim_iteration;
         let ct = res.mean_hub[2] / (self.cfg.air_density() * PI);
         let target = self.inflow_for(ct, &self.trim.clone());
         let w = self.cfg.solver.inflow_relaxation;
+        self.inflow_step = (w * (target.lambda_i - self.inflow.lambda_i)).abs();
         self.inflow = InflowState {
             lambda_i: self.inflow.lambda_i + w * (target.lambda_i - self.inflow.lambda_i),
             kx: target.kx,
@@ -512,13 +534,14 @@ impl Rotor {
         let mut base = self.clone();
         base.trim_enabled = false;
         base.trim_jacobian = Some(Matrix6::identity());
-        let r0 = base.settle(1e-9, 40)?;
+        let r0 = base.settle(JACOBIAN_SETTLE_TOL, 40)?;
         let f0 = self.heli.residuals(&base.trim, &r0.mean_hub);
         let mut j = Matrix6::zeros();
         for c in 0..6 {
             let mut p = base.clone();
             p.trim[c] += h;
-            let r = p.settle(1e-9, 40)?;
+            p.trim_moved = true;
+            let r = p.settle(JACOBIAN_SETTLE_TOL, 40)?;
             let f = self.heli.residuals(&p.trim, &r.mean_hub);
             for i in 0..6 {
                 j[(i, c)] = (f[i] - f0[i]) / h;

@@ -83,8 +83,14 @@ fn hover_thrust_matches_blade_element_momentum_theory() {
     let r = rotor.settle(1e-10, 80).unwrap();
     let rho_pi = cfg.air_density() * std::f64::consts::PI;
     let ct_sim = r.mean_hub[2] / rho_pi;
-    let e = rotor.blade().hinge_offset();
-    let nu2 = rotor.blade().matching.torsion_frequency.powi(2);
+    let e = rotor.blade().rigid().unwrap().hinge_offset();
+    let nu2 = rotor
+        .blade()
+        .rigid()
+        .unwrap()
+        .matching
+        .torsion_frequency
+        .powi(2);
     let theta = theta0 * (nu2 - 1.0) / nu2;
     let k = cfg.rotor.solidity * cfg.rotor.lift_slope / 2.0;
     let mut ct = 0.005;

@@ -1,0 +1,878 @@
+//! Elastic hingeless blade (blade model `elastic`, paper sections 4.1 and 4.3): coupled
+//! nonlinear flap-lag-torsion of a moderately deflected isotropic blade, discretized by
+//! Galerkin on the rotating modes of `structure` (3 flap, 2 lag, 2 torsion by default)
+//! and integrated over azimuth by the rotor like the rigid blade.
+//!
+//! Formulation (Kane's equations on modal coordinates; the Hodges-Dowell (NASA TN
+//! D-7818, 1974) ordering of a Bernoulli-Euler blade with small strains and moderate
+//! rotations):
+//! - kinematics of each spanwise slice: elastic-axis position
+//!   p = e x + R_pc (x + u_F, v, w), with the axial foreshortening
+//!   u_F = -1/2 integral_0^x (v'^2 + w'^2); section orientation from the slopes and
+//!   the total pitch, C = R_flap(beta_p + w') R_lag(-v') R_x(theta + theta_tw + phi).
+//!   The kinematic twist correction integral v'' w' (third order in that ordering) is
+//!   left out;
+//! - inertia: each slice is a rigid section (mass, chordwise c.g. offset, k_m1, k_m2)
+//!   in the rotating frame, so centrifugal stiffening (through u_F), the lag -Omega^2
+//!   term, Coriolis flap-lag coupling and the propeller moment all follow from the
+//!   exact slice accelerations rather than from a truncated expansion;
+//! - strain energy: U = 1/2 integral [EI_y (w'' c - v'' s)^2 + EI_z (v'' c + w'' s)^2 +
+//!   GJ phi'^2] with c, s = cos, sin(theta + theta_tw + phi): the bending
+//!   stiffness in the pitched principal axes, which couples flap and lag through the
+//!   collective and bending with torsion through phi (Hodges-Dowell's (EI_z - EI_y)
+//!   terms), plus T k_A^2 (theta_tw' + phi')^2 when `tension_torsion` is on;
+//! - loads: the same quasisteady section aerodynamics as the rigid blade on every
+//!   slice, the trailing-edge flap as lumped masses on the flap slices (its inertial
+//!   hinge moment enters eq. 20), and root loads by force summation.
+//!
+//! State: x = [q (n), q_dot (n)], q the modal amplitudes (unit tip value per mode).
+
+use crate::aero::{SectionAero, SectionMotion};
+use crate::blade::{BladeInput, BladeOutput};
+use crate::config::RotorConfig;
+use crate::quadrature::composite;
+use crate::structure::{basis, stiffness_for_targets, BladeStructure, Family, Mode};
+use crate::theodorsen::TFunctions;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// One spanwise slice for inertia and aerodynamics.
+#[derive(Clone, Debug)]
+struct Slice {
+    /// Distance from the root x.
+    x: f64,
+    /// Radius r = e + x.
+    r: f64,
+    /// Quadrature weight (length).
+    w: f64,
+    /// Mass of the slice m(x) w.
+    m: f64,
+    /// Lies on the trailing-edge flap.
+    on_flap: bool,
+    /// Per mode: value at x (w, v or phi).
+    val: Vec<f64>,
+    /// Per mode: slope at x (bending modes).
+    slope: Vec<f64>,
+    /// Foreshortening matrix integral_0^x s_j' s_k' of the flap modes (row-major).
+    a_w: Vec<f64>,
+    /// Same for the lag modes.
+    a_v: Vec<f64>,
+}
+
+/// One point of the strain-energy quadrature.
+#[derive(Clone, Debug)]
+struct StrainPoint {
+    w: f64,
+    r: f64,
+    ei_flap: f64,
+    ei_lag: f64,
+    gj: f64,
+    /// T k_A^2, zero unless the tension-torsion term is on.
+    tension_ka: f64,
+    /// Per mode: curvature (bending) or value (torsion).
+    d2: Vec<f64>,
+    /// Per mode: slope (torsion).
+    d1: Vec<f64>,
+}
+
+/// Parameters of the elastic blade (OpenFAST's "p"), built once.
+#[derive(Clone, Debug)]
+pub struct ElasticBlade {
+    /// The structure (after any stiffness found from target frequencies).
+    pub structure: BladeStructure,
+    /// The Galerkin basis: rotating modes, flap then lag then torsion.
+    pub modes: Vec<Mode>,
+    n: [usize; 3],
+    precone: f64,
+    twist: f64,
+    damping: Vec<f64>,
+    slices: Vec<Slice>,
+    strain: Vec<StrainPoint>,
+    /// Flap lumped masses: (slice index, distance aft of the hinge line, mass).
+    flap_points: Vec<(usize, f64, f64)>,
+    flap_hinge_y: f64,
+    y_cg: f64,
+    aero: SectionAero,
+    b: f64,
+    a: f64,
+}
+
+fn rot_x(t: f64) -> Matrix3<f64> {
+    let (s, c) = t.sin_cos();
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
+fn rot_flap(b: f64) -> Matrix3<f64> {
+    let (s, c) = b.sin_cos();
+    Matrix3::new(c, 0.0, -s, 0.0, 1.0, 0.0, s, 0.0, c)
+}
+
+fn rot_lag(z: f64) -> Matrix3<f64> {
+    let (s, c) = z.sin_cos();
+    Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// The blade structure a configuration describes (one blade, `blade` 0-based, with its
+/// per-blade factors), stiffnesses from the target frequencies if given.
+pub fn structure_of(cfg: &RotorConfig, blade: usize) -> Result<BladeStructure, String> {
+    let el = &cfg.elastic;
+    let r = &cfg.rotor;
+    let pick = |v: &Vec<f64>, name: &str| -> Result<f64, String> {
+        match v.len() {
+            0 => Ok(1.0),
+            n if n == r.blades => Ok(v[blade]),
+            n => Err(format!(
+                "blade.per_blade.{name} has {n} values; give none or one per blade ({})",
+                r.blades
+            )),
+        }
+    };
+    let base = BladeStructure {
+        e: el.hub_offset,
+        uniform: crate::structure::Section {
+            mass: 1.0,
+            ei_flap: r.ei_flap,
+            ei_lag: r.ei_lag,
+            gj: r.gj,
+        },
+        table: el.sections.clone(),
+        km1: r.km1,
+        km2: r.km2,
+        ka_over_km_sq: r.ka_over_km_sq,
+        tension_torsion: el.tension_torsion,
+        stiffness_scale: 1.0,
+        mass_scale: 1.0,
+    };
+    base.validate()?;
+    let mut s = match el.target_frequencies {
+        Some(t) => stiffness_for_targets(&base, t)?,
+        None => base,
+    };
+    s.stiffness_scale = pick(&el.per_blade_stiffness, "stiffness_scale")?;
+    s.mass_scale = pick(&el.per_blade_mass, "mass_scale")?;
+    s.validate()?;
+    Ok(s)
+}
+
+impl ElasticBlade {
+    /// Build blade `blade` (0-based) of the configuration.
+    pub fn new(cfg: &RotorConfig, blade: usize) -> Result<Self, String> {
+        let s = structure_of(cfg, blade)?;
+        let counts = cfg.elastic.modes;
+        if counts[0] + counts[1] + counts[2] == 0 {
+            return Err("blade.modes: at least one mode is needed".into());
+        }
+        let modes = basis(&s, counts)?;
+        let n = modes.len();
+        let e = s.e;
+        let len = s.length();
+        let (km_sq, ka_sq) = (s.km_sq(), s.ka_sq());
+
+        let f = &cfg.flap;
+        let (x1, x2) = (f.center - 0.5 * f.span, f.center + 0.5 * f.span);
+        if !(x1 > e && x2 < 1.0) {
+            return Err(format!(
+                "flap from r = {x1:.3} to {x2:.3} must lie between the blade root e = {e:.3} and the tip"
+            ));
+        }
+        let sp = &cfg.solver;
+        let fore = |x: f64, fam: Family| -> Vec<f64> {
+            let idx: Vec<usize> = (0..n).filter(|&k| modes[k].family == fam).collect();
+            let mut a = vec![0.0; idx.len() * idx.len()];
+            if x > 0.0 {
+                let (xs, ws) = composite(0.0, x, 8, 6);
+                for (xi, wi) in xs.iter().zip(&ws) {
+                    let d: Vec<f64> = idx.iter().map(|&k| modes[k].eval(*xi).1).collect();
+                    for j in 0..idx.len() {
+                        for k in 0..idx.len() {
+                            a[j * idx.len() + k] += wi * d[j] * d[k];
+                        }
+                    }
+                }
+            }
+            a
+        };
+        let mut slices = Vec::new();
+        for (lo, hi, panels, on_flap) in [
+            (e, x1, sp.span_panels[0], false),
+            (x1, x2, sp.span_panels[1], true),
+            (x2, 1.0, sp.span_panels[2], false),
+        ] {
+            let (rs, ws) = composite(lo, hi, panels.max(1), sp.span_points.max(1));
+            for (r, w) in rs.into_iter().zip(ws) {
+                let x = r - e;
+                let ev: Vec<(f64, f64, f64)> = modes.iter().map(|m| m.eval(x)).collect();
+                slices.push(Slice {
+                    x,
+                    r,
+                    w,
+                    m: s.at(x).mass * w,
+                    on_flap,
+                    val: ev.iter().map(|v| v.0).collect(),
+                    slope: ev.iter().map(|v| v.1).collect(),
+                    a_w: fore(x, Family::Flap),
+                    a_v: fore(x, Family::Lag),
+                });
+            }
+        }
+        let (xq, wq) = composite(0.0, len, 16, 4);
+        let tension = s.tension(&xq);
+        let strain = xq
+            .iter()
+            .zip(&wq)
+            .zip(&tension)
+            .map(|((x, w), t)| {
+                let sec = s.at(*x);
+                let ev: Vec<(f64, f64, f64)> = modes.iter().map(|m| m.eval(*x)).collect();
+                StrainPoint {
+                    w: *w,
+                    r: e + x,
+                    ei_flap: sec.ei_flap,
+                    ei_lag: sec.ei_lag,
+                    gj: sec.gj,
+                    tension_ka: if s.tension_torsion { t * ka_sq } else { 0.0 },
+                    d2: modes
+                        .iter()
+                        .zip(&ev)
+                        .map(|(m, v)| {
+                            if m.family == Family::Torsion {
+                                v.0
+                            } else {
+                                v.2
+                            }
+                        })
+                        .collect(),
+                    d1: ev.iter().map(|v| v.1).collect(),
+                }
+            })
+            .collect();
+        // Modal damping 2 zeta omega M_kk on the basis' generalized masses.
+        let (xd, wd) = s.quadrature();
+        let damping = modes
+            .iter()
+            .map(|m| {
+                let zeta = match m.family {
+                    Family::Flap => cfg.rotor.damping[0],
+                    Family::Lag => cfg.rotor.damping[1],
+                    Family::Torsion => cfg.rotor.damping[2],
+                };
+                let mass: f64 = xd
+                    .iter()
+                    .zip(&wd)
+                    .map(|(x, w)| {
+                        let k = if m.family == Family::Torsion {
+                            km_sq
+                        } else {
+                            1.0
+                        };
+                        w * s.at(*x).mass * k * m.eval(*x).0.powi(2)
+                    })
+                    .sum();
+                2.0 * zeta * m.frequency * mass
+            })
+            .collect();
+        let c = cfg.rotor.chord;
+        let b = 0.5 * c;
+        let a = cfg.elastic_axis();
+        let hinge_c = cfg.flap_hinge();
+        let c_f = f.chord_ratio * c;
+        let mut flap_points = Vec::new();
+        for (i, sl) in slices.iter().enumerate().filter(|(_, s)| s.on_flap) {
+            for sgn in [-1.0, 1.0] {
+                let d = 0.5 * c_f + sgn * c_f / (2.0 * 3f64.sqrt());
+                flap_points.push((i, d, 0.5 * f.mass_ratio * sl.w));
+            }
+        }
+        Ok(ElasticBlade {
+            structure: s,
+            modes,
+            n: counts,
+            precone: cfg.rotor.precone,
+            twist: cfg.rotor.twist,
+            damping,
+            slices,
+            strain,
+            flap_points,
+            flap_hinge_y: -(hinge_c - a) * b,
+            y_cg: cfg.rotor.cg_offset * c,
+            aero: SectionAero {
+                rho: cfg.air_density(),
+                b,
+                lift_slope: cfg.rotor.lift_slope,
+                cd0: cfg.rotor.cd0,
+                cf: f.correction,
+                t: TFunctions::new(hinge_c, a),
+            },
+            b,
+            a,
+        })
+    }
+
+    /// Number of modal coordinates.
+    pub fn dofs(&self) -> usize {
+        self.modes.len()
+    }
+
+    /// Names of the states: q_flap1 ... then their rates.
+    pub fn state_names(&self) -> Vec<String> {
+        let mut names = Vec::new();
+        for (fam, count) in [
+            ("flap", self.n[0]),
+            ("lag", self.n[1]),
+            ("torsion", self.n[2]),
+        ] {
+            for i in 1..=count {
+                names.push(format!("q_{fam}{i}"));
+            }
+        }
+        let rates: Vec<String> = names.iter().map(|s| format!("{s}_dot")).collect();
+        names.extend(rates);
+        names
+    }
+
+    /// Tip flap and lag angles and tip elastic twist, rad: w(L)/L, -v(L)/L (aft
+    /// positive, as the rigid blade's zeta) and phi(L), for the live view.
+    pub fn tip_angles(&self, x: &[f64]) -> [f64; 3] {
+        let len = self.structure.length();
+        let mut out = [0.0; 3];
+        for (k, m) in self.modes.iter().enumerate() {
+            match m.family {
+                Family::Flap => out[0] += x[k] / len,
+                Family::Lag => out[1] -= x[k] / len,
+                Family::Torsion => out[2] += x[k],
+            }
+        }
+        out
+    }
+
+    /// Root of the blade r = e.
+    pub fn hub_offset(&self) -> f64 {
+        self.structure.e
+    }
+
+    /// State derivative and, if asked, the outputs at this instant (Kane's equations
+    /// M(q) q_ddot = Q_inertial bias + Q_aero - dU/dq - C q_dot).
+    pub fn derivatives(
+        &self,
+        x: &[f64],
+        u: &BladeInput,
+        out: Option<&mut BladeOutput>,
+        dx: &mut [f64],
+    ) {
+        let n = self.dofs();
+        let (nw, nv) = (self.n[0], self.n[1]);
+        let (q, qd) = (&x[..n], &x[n..2 * n]);
+        let z = Vector3::z();
+        let want = out.is_some();
+        let r_pc = rot_flap(self.precone);
+        let mut mm = DMatrix::<f64>::zeros(n, n);
+        let mut qf = DVector::<f64>::zeros(n);
+        let mut jv = vec![Vector3::zeros(); n];
+        let mut gv = vec![Vector3::zeros(); n];
+        let mut vk = vec![Vector3::zeros(); n];
+        // Root loads: bias parts and the parts linear in q_ddot (force, moment about the
+        // rotor centre).
+        let mut f_root = Vector3::zeros();
+        let mut m_root = Vector3::zeros();
+        let mut f_lin = vec![Vector3::zeros(); if want { n } else { 0 }];
+        let mut m_lin = vec![Vector3::zeros(); if want { n } else { 0 }];
+        let mut hinge_inertial_bias = 0.0;
+        let mut hinge_inertial_lin = vec![0.0; if want { n } else { 0 }];
+        // Flap slices kept for the aerodynamic hinge moment: (motion, Q, weight, n_hat,
+        // n_rotation, a_p bias, J columns, G columns, a3).
+        #[allow(clippy::type_complexity)]
+        let mut hinge_terms: Vec<(
+            SectionMotion,
+            f64,
+            f64,
+            Vector3<f64>,
+            f64,
+            Vector3<f64>,
+            Vec<Vector3<f64>>,
+            Vec<Vector3<f64>>,
+            (Vector3<f64>, f64),
+        )> = Vec::new();
+        let mut tip_lift = 0.0;
+
+        let (sp, cp) = u.psi.sin_cos();
+        let vf = u.free_stream;
+        let v_air_in_plane = Vector3::new(vf.x * cp + vf.y * sp, -vf.x * sp + vf.y * cp, vf.z);
+        let [dl, dl_d, dl_dd] = u.delta;
+        let d_am = self.b / (2.0 * 2f64.sqrt());
+
+        // Adds a point mass `mass` at offset `c` from the slice's elastic axis whose
+        // bias acceleration is `acc_b`, acting along `dir` only if given (apparent mass).
+        #[allow(clippy::too_many_arguments)]
+        fn point(
+            mm: &mut DMatrix<f64>,
+            qf: &mut DVector<f64>,
+            vk: &mut [Vector3<f64>],
+            jv: &[Vector3<f64>],
+            gv: &[Vector3<f64>],
+            c: &Vector3<f64>,
+            acc_b: &Vector3<f64>,
+            mass: f64,
+            dir: Option<&Vector3<f64>>,
+        ) {
+            let n = jv.len();
+            for k in 0..n {
+                let v = jv[k] + gv[k].cross(c);
+                vk[k] = match dir {
+                    Some(d) => d * d.dot(&v),
+                    None => v,
+                };
+            }
+            let a = match dir {
+                Some(d) => d * d.dot(acc_b),
+                None => *acc_b,
+            };
+            for k in 0..n {
+                qf[k] -= mass * a.dot(&vk[k]);
+                for l in k..n {
+                    let v = mass * vk[k].dot(&vk[l]);
+                    mm[(k, l)] += v;
+                    if l != k {
+                        mm[(l, k)] += v;
+                    }
+                }
+            }
+        }
+
+        for (si, sl) in self.slices.iter().enumerate() {
+            // Modal sums at the slice.
+            let (mut w, mut w1, mut wd, mut wd1) = (0.0, 0.0, 0.0, 0.0);
+            let (mut v, mut v1, mut vd, mut vd1) = (0.0, 0.0, 0.0, 0.0);
+            let (mut ph, mut phd) = (0.0, 0.0);
+            for k in 0..n {
+                let (val, sl1) = (sl.val[k], sl.slope[k]);
+                if k < nw {
+                    w += val * q[k];
+                    w1 += sl1 * q[k];
+                    wd += val * qd[k];
+                    wd1 += sl1 * qd[k];
+                } else if k < nw + nv {
+                    v += val * q[k];
+                    v1 += sl1 * q[k];
+                    vd += val * qd[k];
+                    vd1 += sl1 * qd[k];
+                } else {
+                    ph += val * q[k];
+                    phd += val * qd[k];
+                }
+            }
+            // Foreshortening u_F = -1/2 q^T A q and its partials.
+            let mut aq = vec![0.0; nw + nv];
+            let (mut uf, mut ufd, mut uf_bias) = (0.0, 0.0, 0.0);
+            for j in 0..nw {
+                let mut s = 0.0;
+                let mut sd = 0.0;
+                for k in 0..nw {
+                    s += sl.a_w[j * nw + k] * q[k];
+                    sd += sl.a_w[j * nw + k] * qd[k];
+                }
+                aq[j] = s;
+                uf -= 0.5 * q[j] * s;
+                ufd -= qd[j] * s;
+                uf_bias -= qd[j] * sd;
+            }
+            for j in 0..nv {
+                let mut s = 0.0;
+                let mut sd = 0.0;
+                for k in 0..nv {
+                    s += sl.a_v[j * nv + k] * q[nw + k];
+                    sd += sl.a_v[j * nv + k] * qd[nw + k];
+                }
+                aq[nw + j] = s;
+                uf -= 0.5 * q[nw + j] * s;
+                ufd -= qd[nw + j] * s;
+                uf_bias -= qd[nw + j] * sd;
+            }
+            let p = Vector3::new(self.structure.e, 0.0, 0.0) + r_pc * Vector3::new(sl.x + uf, v, w);
+            let p_dot = r_pc * Vector3::new(ufd, vd, wd);
+            // Orientation and angular velocity: flap (w'), lag (-v'), pitch.
+            let beta = self.precone + w1;
+            let zeta = -v1;
+            let theta = u.theta[0] + self.twist * (sl.r - 0.75) + ph;
+            let (bd, zd, td) = (wd1, -vd1, u.theta[1] + phd);
+            let r1 = rot_flap(beta);
+            let r12 = r1 * rot_lag(zeta);
+            let cmat = r12 * rot_x(theta);
+            let a1 = -Vector3::y();
+            let a2 = r1 * (-z);
+            let a3 = r12 * Vector3::x();
+            let omega = a1 * bd + a2 * zd + a3 * td;
+            let alpha_b =
+                (a1 * bd).cross(&a2) * zd + (a1 * bd + a2 * zd).cross(&a3) * td + a3 * u.theta[2];
+            let w_abs = z + omega;
+            let al_b = alpha_b + z.cross(&omega);
+            let a_pb = r_pc * Vector3::new(uf_bias, 0.0, 0.0)
+                + 2.0 * z.cross(&p_dot)
+                + z.cross(&z.cross(&p));
+            for k in 0..n {
+                if k < nw {
+                    jv[k] = r_pc * Vector3::new(-aq[k], 0.0, sl.val[k]);
+                    gv[k] = a1 * sl.slope[k];
+                } else if k < nw + nv {
+                    jv[k] = r_pc * Vector3::new(-aq[k], sl.val[k], 0.0);
+                    gv[k] = a2 * (-sl.slope[k]);
+                } else {
+                    jv[k] = Vector3::zeros();
+                    gv[k] = a3 * sl.val[k];
+                }
+            }
+
+            // Section inertia about the elastic axis: first moment s, tensor J.
+            let m = sl.m;
+            let s_c = cmat * Vector3::new(0.0, self.y_cg * m, 0.0);
+            let sd = self.structure.km2.powi(2) + self.y_cg * self.y_cg;
+            let sn = self.structure.km1.powi(2);
+            let ty = cmat * Vector3::y();
+            let tz = cmat * Vector3::z();
+            let second = (ty * ty.transpose() * sd + tz * tz.transpose() * sn) * m;
+            let j_sec = Matrix3::identity() * second.trace() - second;
+            let f_b = -(a_pb * m + al_b.cross(&s_c) + w_abs.cross(&w_abs.cross(&s_c)));
+            let m_b = -(j_sec * al_b + w_abs.cross(&(j_sec * w_abs)) + s_c.cross(&a_pb));
+            for k in 0..n {
+                qf[k] += f_b.dot(&jv[k]) + m_b.dot(&gv[k]);
+                for l in k..n {
+                    let val = m * jv[k].dot(&jv[l])
+                        + jv[k].dot(&gv[l].cross(&s_c))
+                        + jv[l].dot(&gv[k].cross(&s_c))
+                        + gv[k].dot(&(j_sec * gv[l]));
+                    mm[(k, l)] += val;
+                    if l != k {
+                        mm[(l, k)] += val;
+                    }
+                }
+            }
+            if want {
+                f_root += f_b;
+                m_root += p.cross(&f_b) + m_b;
+                for l in 0..n {
+                    let fl = -(jv[l] * m + gv[l].cross(&s_c));
+                    f_lin[l] += fl;
+                    m_lin[l] += p.cross(&fl) - (j_sec * gv[l] + s_c.cross(&jv[l]));
+                }
+            }
+
+            // Trailing-edge flap masses on this slice.
+            if sl.on_flap {
+                let cflap = cmat * rot_x(dl);
+                let w_f = w_abs + a3 * dl_d;
+                let al_f = al_b + a3 * dl_dd + w_abs.cross(&(a3 * dl_d));
+                let c_h = cmat * Vector3::new(0.0, self.flap_hinge_y, 0.0);
+                for &(_, d, mp) in self.flap_points.iter().filter(|fp| fp.0 == si) {
+                    let wv = cflap * Vector3::new(0.0, -d, 0.0);
+                    let c = c_h + wv;
+                    let acc = a_pb
+                        + al_b.cross(&c_h)
+                        + w_abs.cross(&w_abs.cross(&c_h))
+                        + al_f.cross(&wv)
+                        + w_f.cross(&w_f.cross(&wv));
+                    point(&mut mm, &mut qf, &mut vk, &jv, &gv, &c, &acc, mp, None);
+                    if want {
+                        f_root -= acc * mp;
+                        m_root -= (p + c).cross(&acc) * mp;
+                        hinge_inertial_bias += a3.dot(&wv.cross(&(-acc * mp)));
+                        for l in 0..n {
+                            let al = jv[l] + gv[l].cross(&c);
+                            f_lin[l] -= al * mp;
+                            m_lin[l] -= (p + c).cross(&al) * mp;
+                            hinge_inertial_lin[l] += a3.dot(&wv.cross(&(-al * mp)));
+                        }
+                    }
+                }
+            }
+
+            // Aerodynamics of the slice.
+            let t_hat = cmat * Vector3::y();
+            let n_hat = cmat * z;
+            let v_ea = z.cross(&p) + p_dot;
+            let lambda = u.inflow[0] * (1.0 + u.inflow[1] * sl.r * cp + u.inflow[2] * sl.r * sp);
+            let v_air = v_air_in_plane - z * lambda;
+            let wrel = v_air - v_ea;
+            let w_sec = wrel - a3 * wrel.dot(&a3);
+            let uu = -t_hat.dot(&wrel);
+            let w_n = n_hat.dot(&wrel);
+            let c_m = t_hat * (self.a * self.b);
+            let v_mid = z.cross(&(p + c_m)) + p_dot + omega.cross(&c_m);
+            let n_dot = w_abs.cross(&n_hat);
+            let motion = SectionMotion {
+                u: uu,
+                w_n,
+                alpha_dot: a3.dot(&omega),
+                n_rotation: n_dot.dot(&(v_air - v_mid)),
+                delta: if sl.on_flap { u.delta } else { [0.0; 3] },
+            };
+            let l = self.aero.loads(&motion);
+            let mut f = w_sec * (self.aero.drag_factor() * w_sec.norm());
+            let mut f_mid = Vector3::zeros();
+            if !l.reverse {
+                let lift_dir = (n_hat * uu + t_hat * w_n) / (uu * uu + w_n * w_n).sqrt();
+                f += lift_dir * l.lift_circulatory + n_hat * l.lift_noncirculatory;
+                f_mid = n_hat * l.lift_rotation;
+                for sgn in [-1.0, 1.0] {
+                    let c = c_m + t_hat * (sgn * d_am);
+                    let mj = 0.5 * l.apparent_mass * sl.w;
+                    let acc = a_pb + al_b.cross(&c) + w_abs.cross(&w_abs.cross(&c));
+                    point(
+                        &mut mm,
+                        &mut qf,
+                        &mut vk,
+                        &jv,
+                        &gv,
+                        &c,
+                        &acc,
+                        mj,
+                        Some(&n_hat),
+                    );
+                    if want {
+                        let fa = -n_hat * (mj * n_hat.dot(&acc));
+                        f_root += fa;
+                        m_root += (p + c).cross(&fa);
+                        for l in 0..n {
+                            let al = n_hat * (mj * n_hat.dot(&(jv[l] + gv[l].cross(&c))));
+                            f_lin[l] -= al;
+                            m_lin[l] -= (p + c).cross(&al);
+                        }
+                    }
+                }
+            }
+            let mom = a3 * l.moment;
+            for k in 0..n {
+                qf[k] += sl.w
+                    * (f.dot(&jv[k]) + mom.dot(&gv[k]) + f_mid.dot(&(jv[k] + gv[k].cross(&c_m))));
+            }
+            if want {
+                f_root += (f + f_mid) * sl.w;
+                m_root += (p.cross(&f) + (p + c_m).cross(&f_mid) + mom) * sl.w;
+                if sl.on_flap {
+                    hinge_terms.push((
+                        motion,
+                        l.q,
+                        sl.w,
+                        n_hat,
+                        n_dot.dot(&(v_air - v_ea)),
+                        a_pb,
+                        jv.clone(),
+                        gv.clone(),
+                        (a3, a3.dot(&alpha_b)),
+                    ));
+                }
+            }
+            tip_lift = l.lift_circulatory + l.lift_noncirculatory + l.lift_rotation;
+        }
+
+        // Strain energy: generalized elastic forces -dU/dq.
+        for sp_ in &self.strain {
+            let (mut w2, mut v2, mut ph, mut ph1) = (0.0, 0.0, 0.0, 0.0);
+            for (k, ((d2, d1), qk)) in sp_.d2.iter().zip(&sp_.d1).zip(q).enumerate() {
+                if k < nw {
+                    w2 += d2 * qk;
+                } else if k < nw + nv {
+                    v2 += d2 * qk;
+                } else {
+                    ph += d2 * qk;
+                    ph1 += d1 * qk;
+                }
+            }
+            let th = u.theta[0] + self.twist * (sp_.r - 0.75) + ph;
+            let (s, c) = th.sin_cos();
+            let kf = w2 * c - v2 * s;
+            let kc = v2 * c + w2 * s;
+            let du_w2 = sp_.ei_flap * kf * c + sp_.ei_lag * kc * s;
+            let du_v2 = -sp_.ei_flap * kf * s + sp_.ei_lag * kc * c;
+            let du_th =
+                sp_.ei_flap * kf * (-w2 * s - v2 * c) + sp_.ei_lag * kc * (-v2 * s + w2 * c);
+            let du_ph1 = sp_.gj * ph1 + sp_.tension_ka * (self.twist + ph1);
+            for k in 0..n {
+                let g = if k < nw {
+                    du_w2 * sp_.d2[k]
+                } else if k < nw + nv {
+                    du_v2 * sp_.d2[k]
+                } else {
+                    du_th * sp_.d2[k] + du_ph1 * sp_.d1[k]
+                };
+                qf[k] -= sp_.w * g;
+            }
+        }
+        for k in 0..n {
+            qf[k] -= self.damping[k] * qd[k];
+        }
+
+        let qdd = mm.lu().solve(&qf).unwrap_or_else(|| DVector::zeros(n));
+        dx[..n].copy_from_slice(qd);
+        dx[n..2 * n].copy_from_slice(qdd.as_slice());
+
+        if let Some(o) = out {
+            let mut force = f_root;
+            let mut moment = m_root;
+            let mut hinge_inertial = hinge_inertial_bias;
+            for l in 0..n {
+                force += f_lin[l] * qdd[l];
+                moment += m_lin[l] * qdd[l];
+                hinge_inertial += hinge_inertial_lin[l] * qdd[l];
+            }
+            let mut hinge_aero = 0.0;
+            for (motion, qv, w, n_hat, n_rot, a_pb, jc, gc, a3) in &hinge_terms {
+                let mut a_ea = *a_pb;
+                let mut alpha = Vector3::zeros();
+                for l in 0..n {
+                    a_ea += jc[l] * qdd[l];
+                    alpha += gc[l] * qdd[l];
+                }
+                let h_ddot = n_rot - n_hat.dot(&a_ea) - motion.u * motion.alpha_dot;
+                let alpha_ddot = a3.0.dot(&alpha) + a3.1;
+                hinge_aero += self.aero.hinge_moment(motion, *qv, h_ddot, alpha_ddot) * w;
+            }
+            let m_delta = hinge_aero + hinge_inertial;
+            o.root_force = force;
+            o.root_moment = moment;
+            o.hinge_moment = m_delta;
+            o.flap_power = -m_delta * dl_d;
+            o.tip_lift = tip_lift;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// A hovering-rotor input with no air: free vibration about the undeformed blade.
+    fn vacuum_input(theta0: f64) -> BladeInput {
+        BladeInput {
+            psi: 0.0,
+            theta: [theta0, 0.0, 0.0],
+            delta: [0.0; 3],
+            free_stream: Vector3::zeros(),
+            inflow: [0.0; 3],
+        }
+    }
+
+    fn vacuum_config() -> RotorConfig {
+        let mut cfg = RotorConfig {
+            blade_model: crate::config::BladeModel::Elastic,
+            ..Default::default()
+        };
+        // Air density rho R^2/m follows from the Lock number: vanishing air.
+        cfg.rotor.lock_number = 1e-12;
+        cfg.flap.mass_ratio = 0.0;
+        cfg
+    }
+
+    /// Jacobian of the state derivative by central differences.
+    fn jacobian(b: &ElasticBlade, x0: &[f64], u: &BladeInput) -> DMatrix<f64> {
+        let n = x0.len();
+        let mut j = DMatrix::zeros(n, n);
+        for c in 0..n {
+            let h = 1e-6;
+            let (mut xp, mut xm) = (x0.to_vec(), x0.to_vec());
+            xp[c] += h;
+            xm[c] -= h;
+            let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+            b.derivatives(&xp, u, None, &mut fp);
+            b.derivatives(&xm, u, None, &mut fm);
+            for r in 0..n {
+                j[(r, c)] = (fp[r] - fm[r]) / (2.0 * h);
+            }
+        }
+        j
+    }
+
+    fn frequencies(j: DMatrix<f64>) -> Vec<f64> {
+        let mut f: Vec<f64> = j
+            .complex_eigenvalues()
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .map(|l| l.im)
+            .collect();
+        f.sort_by(f64::total_cmp);
+        f
+    }
+
+    /// The time-domain equations, linearized in vacuum at zero pitch, vibrate at the
+    /// rotating frequencies of the Ritz problem. The centrifugal stiffening, the lag
+    /// -Omega^2 term and the propeller moment come from the slice accelerations here and
+    /// from the tension integral there, so this checks the kinematics end to end. With
+    /// thin sections (k_m = 0.002) the section rotary inertia, which the Ritz problem
+    /// leaves out, is negligible and the match is tight; with Table 1's k_m2 = 0.02 the
+    /// lag modes' rotary inertia (m k_m2^2 v'_t^2) lowers them by up to 1%, while
+    /// flap (k_m1 = 0) and torsion stay exact; the paper's 1.124 flap, 0.732 lag and
+    /// 3.18 torsion per rev (section 5) hold.
+    #[test]
+    fn linearized_equations_give_the_rotating_frequencies() {
+        for (km2, tol_lag) in [(0.002, 1e-4), (0.02, 1e-2)] {
+            let mut cfg = vacuum_config();
+            cfg.rotor.km2 = km2;
+            let b = ElasticBlade::new(&cfg, 0).unwrap();
+            let n = b.dofs();
+            assert_eq!(n, 7);
+            let got = frequencies(jacobian(&b, &vec![0.0; 2 * n], &vacuum_input(0.0)));
+            let mut want: Vec<(f64, Family)> =
+                b.modes.iter().map(|m| (m.frequency, m.family)).collect();
+            want.sort_by(|a, b| a.0.total_cmp(&b.0));
+            assert_eq!(got.len(), want.len(), "{got:?}");
+            for (g, (w, fam)) in got.iter().zip(&want) {
+                let tol = if *fam == Family::Lag { tol_lag } else { 1e-4 };
+                assert!(
+                    (g - w).abs() < tol * w && (*fam != Family::Lag || g <= &(w * (1.0 + 1e-6))),
+                    "k_m2 {km2}: {got:?} vs {want:?}"
+                );
+            }
+            if km2 == 0.02 {
+                assert!(
+                    (got[0] - 0.732).abs() < 0.005 && (got[1] - 1.124).abs() < 0.005,
+                    "{got:?}"
+                );
+                assert!((got[2] - 3.18).abs() < 0.01, "{got:?}");
+            }
+        }
+    }
+
+    /// Collective pitch couples flap and lag through the principal axes: at theta = 90
+    /// deg the flapwise direction takes the lag stiffness, so the lowest bending
+    /// frequency rises above the flat blade's lag frequency. Checks the strain energy's
+    /// pitch dependence (the Hodges-Dowell (EI_z - EI_y) terms).
+    #[test]
+    fn pitch_rotates_the_bending_stiffness() {
+        let b = ElasticBlade::new(&vacuum_config(), 0).unwrap();
+        let n = b.dofs();
+        let flat = frequencies(jacobian(&b, &vec![0.0; 2 * n], &vacuum_input(0.0)));
+        let pitched = frequencies(jacobian(
+            &b,
+            &vec![0.0; 2 * n],
+            &vacuum_input(std::f64::consts::FRAC_PI_2),
+        ));
+        // Out of plane now has EI_z = 0.0301: the uniform Ritz flap frequency of that
+        // stiffness; in plane EI_y = 0.0106 with the -Omega^2 term.
+        let flap_stiff =
+            crate::beam_modes::rotating_bending_modes(0.0301, 0.0, false, 9)[0].frequency;
+        let lag_soft = crate::beam_modes::rotating_bending_modes(0.0106, 0.0, true, 9)[0].frequency;
+        assert!(
+            pitched.iter().any(|f| (f - flap_stiff).abs() < 0.01),
+            "{pitched:?} should hold {flap_stiff}"
+        );
+        assert!(
+            pitched.iter().any(|f| (f - lag_soft).abs() < 0.01),
+            "{pitched:?} should hold {lag_soft}"
+        );
+        // Flat, the lowest mode is the lag on the stiff EI_z.
+        assert!(flat[0] > lag_soft + 0.05, "{flat:?} vs {lag_soft}");
+    }
+
+    /// A steady centrifugal load does no work through rigid translation: at rest the
+    /// undeformed blade is an equilibrium in vacuum, and the root force is the blade's
+    /// centrifugal force integral m r dr = 1/2 (Table 1 blade, e = 0).
+    #[test]
+    fn undeformed_blade_in_vacuum() {
+        let b = ElasticBlade::new(&vacuum_config(), 0).unwrap();
+        let n = b.dofs();
+        let mut dx = vec![0.0; 2 * n];
+        let mut o = BladeOutput::default();
+        b.derivatives(&vec![0.0; 2 * n], &vacuum_input(0.0), Some(&mut o), &mut dx);
+        assert!(dx.iter().all(|v| v.abs() < 1e-12), "{dx:?}");
+        assert!((o.root_force.x - 0.5).abs() < 1e-9, "{:?}", o.root_force);
+        assert!(o.root_force.y.abs() < 1e-12 && o.root_force.z.abs() < 1e-12);
+    }
+}
