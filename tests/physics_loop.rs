@@ -102,3 +102,56 @@ fn closed_loop_mu030_converges_and_is_deterministic() {
     let sb = summary_json(&case, &b, 0.0, "test");
     assert_eq!(sa, sb, "two runs differ");
 }
+
+/// The elastic blade (blade.model: elastic) closes the loop at mu = 0.30 and 0.15 like
+/// the rigid one: controller and trim converge, sqrt(J_z) falls by at least 80% (the
+/// paper's control studies use the elastic blade, section 6.1), the flap stays within
+/// its limit. And the trim agrees with the rigid blade's: the rigid blade is matched to
+/// this one's first flap frequency and root moment per tip deflection, so the controls
+/// that balance the helicopter, set mostly by the first flap mode, agree to a fraction
+/// of a degree (collective and shaft angle within 0.2 deg, cyclics within 1 deg; the
+/// cyclics feel the higher modes and the elastic twist).
+#[test]
+fn elastic_blade_closed_loops_mu030_and_mu015() {
+    for (elastic, rigid) in [
+        ("mu030_qs_uniform_elastic.yaml", "mu030_qs_uniform.yaml"),
+        ("mu015_qs_uniform_elastic.yaml", "mu015_qs_uniform.yaml"),
+    ] {
+        let load = |f: &str| {
+            load_case(
+                &Path::new(env!("CARGO_MANIFEST_DIR")).join("params").join(f),
+                &[],
+            )
+            .unwrap()
+        };
+        let (ce, cr) = (load(elastic), load(rigid));
+        assert_eq!(ce.rotor.blade_model, rotor_sim::config::BladeModel::Elastic);
+        let e = run_closed_loop(&ce, &mut |_| {});
+        assert!(e.error.is_none(), "{elastic}: {:?}", e.error);
+        assert!(e.converged(), "{elastic}: controller did not converge");
+        let se = summary_json(&ce, &e, 0.0, "test");
+        let red = se["vibration"]["reduction_pct"].as_f64().unwrap();
+        assert!(red >= 80.0, "{elastic}: sqrt(J_z) reduction {red}%");
+        assert!(se["trim"]["converged"].as_bool().unwrap());
+        assert_eq!(se["models"]["blade"], "elastic");
+        let peak = se["flap"]["peak_deg"].as_f64().unwrap();
+        assert!(peak <= ce.controller.delta_max.to_degrees() * 1.001);
+        let r = run_closed_loop(&cr, &mut |_| {});
+        let sr = summary_json(&cr, &r, 0.0, "test");
+        for (key, tol) in [
+            ("theta_0_deg", 0.2),
+            ("alpha_r_deg", 0.2),
+            ("theta_1c_deg", 1.0),
+            ("theta_1s_deg", 1.0),
+        ] {
+            let (a, b) = (
+                se["trim"][key].as_f64().unwrap(),
+                sr["trim"][key].as_f64().unwrap(),
+            );
+            assert!(
+                (a - b).abs() < tol,
+                "{elastic}: {key} elastic {a} rigid {b}"
+            );
+        }
+    }
+}

@@ -185,6 +185,16 @@ pub struct SolverSettings {
     pub span_panels: [usize; 3],
 }
 
+/// Measurement noise on the hub loads the analyser and controller see.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorSettings {
+    /// Standard deviation of white noise added to each hub-load sample, as a fraction
+    /// of the weight W (forces) and of W R (moments); 0: exact loads.
+    pub hub_noise: f64,
+    /// Seed of the noise; with the revolution number it fixes every sample.
+    pub seed: u64,
+}
+
 /// Everything the rotor model needs.
 #[derive(Clone, Debug)]
 pub struct RotorConfig {
@@ -208,6 +218,8 @@ pub struct RotorConfig {
     pub trim: TrimSettings,
     /// Solver settings.
     pub solver: SolverSettings,
+    /// Measurement noise.
+    pub sensors: SensorSettings,
 }
 
 impl Default for RotorConfig {
@@ -276,6 +288,10 @@ impl Default for RotorConfig {
                 inflow_relaxation: 0.7,
                 span_points: 4,
                 span_panels: [3, 1, 2],
+            },
+            sensors: SensorSettings {
+                hub_noise: 0.0,
+                seed: 1,
             },
         }
     }

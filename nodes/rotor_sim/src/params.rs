@@ -168,6 +168,14 @@ pub fn declarations() -> Vec<ParamDecl> {
         ParamDecl::integer("solver.span_points", d.solver.span_points as i64, "Gauss points per spanwise panel").int_range(1, 16),
         ParamDecl::integer_array("solver.span_panels", &[3, 1, 2], "panels inboard of, on and outboard of the flap")
             .array_len(3, 3),
+        ParamDecl::double(
+            "measurement.hub_noise",
+            0.0,
+            "std dev of white noise on each hub-load sample the analyser sees, fraction of W (forces) and W R (moments); 0: exact",
+        )
+        .range(0.0, 1.0),
+        ParamDecl::integer("measurement.seed", 1, "seed of the measurement noise (with the revolution number it fixes every sample)")
+            .int_range(0, i64::MAX),
         ParamDecl::integer("run.max_revolutions", 400, "stop after this many revolutions").int_range(1, 100_000),
         ParamDecl::bool("lockstep.enabled", true, "wait for a FlapCommand before every revolution (false: open loop, flap.* schedule)"),
         ParamDecl::double("lockstep.timeout_s", 30.0, "seconds to wait for a FlapCommand before stopping the run").range(0.1, 86_400.0),
@@ -315,6 +323,8 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
         panels[1].max(1) as usize,
         panels[2].max(1) as usize,
     ];
+    c.sensors.hub_noise = p.f64("measurement.hub_noise")?;
+    c.sensors.seed = p.i64("measurement.seed")?.max(0) as u64;
     c.trim.tolerance = p.f64("trim.tolerance")?;
     c.trim.jacobian_step = deg(p.f64("trim.jacobian_step_deg")?);
     c.trim.max_update = deg(p.f64("trim.max_update_deg")?);

@@ -496,6 +496,7 @@ impl Rotor {
             self.trim_moved = false;
         }
         res.trim_iteration = self.trim_iteration;
+        self.measure(&mut res);
         let ct = res.mean_hub[2] / (self.cfg.air_density() * PI);
         let target = self.inflow_for(ct, &self.trim.clone());
         let w = self.cfg.solver.inflow_relaxation;
@@ -506,6 +507,33 @@ impl Rotor {
             ky: target.ky,
         };
         Ok(res)
+    }
+
+    /// The hub loads as the balance measures them: white Gaussian noise of standard
+    /// deviation `sensors.hub_noise` W (forces) and W R (moments) on every sample, from
+    /// a generator seeded by the seed and the revolution, so that a run is repeatable
+    /// and the in-process and DDS paths agree. The trim and the mean loads use the
+    /// exact loads: noise is what the sensors add, not what the rotor does.
+    fn measure(&self, res: &mut RevolutionResult) {
+        use rand::{RngExt, SeedableRng};
+        let sigma = self.cfg.sensors.hub_noise;
+        if sigma <= 0.0 {
+            return;
+        }
+        let w = self.cfg.weight();
+        let seed = self.cfg.sensors.seed ^ res.revolution.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        // Box-Muller: two uniforms in (0, 1] give one standard normal.
+        let mut normal = || {
+            let u1: f64 = 1.0 - rng.random::<f64>();
+            let u2: f64 = rng.random::<f64>();
+            (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
+        };
+        for h in res.hub.iter_mut() {
+            for v in h.iter_mut() {
+                *v += sigma * w * normal();
+            }
+        }
     }
 
     /// Run revolutions with the trim held until the response is periodic to `tol` and
