@@ -17,6 +17,7 @@ pub mod inflow;
 pub mod lockstep;
 pub mod messages;
 pub mod params;
+pub mod possio;
 pub mod quadrature;
 pub mod rotor;
 pub mod scaling;
