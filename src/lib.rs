@@ -3,6 +3,7 @@
 
 #![allow(clippy::result_large_err)]
 
+pub mod aero;
 pub mod bag;
 pub mod case;
 pub mod dds;

@@ -71,6 +71,24 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The RFA of the case's airfoil and flap (eq. 8): poles, fit error per Mach number,
+    /// and the exact vs fitted frequency response of one generalized motion, with plots.
+    Aero {
+        /// Params file.
+        params: PathBuf,
+        /// Mach number of the frequency response.
+        #[arg(long, default_value_t = 0.5)]
+        mach: f64,
+        /// Generalized motion: W0, W1, D0 or D1 (paper Fig. 5).
+        #[arg(long, default_value = "W0")]
+        motion: String,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Where to write the plots (default bags/<case>-aero).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Inspect bags.
     Bag {
         #[command(subcommand)]
@@ -327,6 +345,42 @@ fn main() -> ExitCode {
                     }
                     Err(e) => {
                         eprintln!("acf modes: {e}");
+                        ExitCode::from(1)
+                    }
+                }
+            }
+            Err(e) => {
+                eprintln!("{e}");
+                ExitCode::from(2)
+            }
+        },
+        Cmd::Aero {
+            params,
+            mach,
+            motion,
+            json,
+            out,
+        } => match load_case(&params, &[]) {
+            Ok(case) => {
+                let out = out
+                    .unwrap_or_else(|| PathBuf::from("bags").join(format!("{}-aero", case.name)));
+                match acf::aero::run(&case, mach, &motion, &out) {
+                    Ok((table, value, files)) => {
+                        if json {
+                            println!(
+                                "{}",
+                                serde_json::to_string_pretty(&value).unwrap_or_default()
+                            );
+                        } else {
+                            print!("{table}");
+                            for f in files {
+                                println!("plot: {}", f.display());
+                            }
+                        }
+                        ExitCode::SUCCESS
+                    }
+                    Err(e) => {
+                        eprintln!("acf aero: {e}");
                         ExitCode::from(1)
                     }
                 }

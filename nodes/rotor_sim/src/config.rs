@@ -185,6 +185,33 @@ pub struct SolverSettings {
     pub span_panels: [usize; 3],
 }
 
+/// Settings of the RFA fit (paper section 4.2): data, fitted range and lag count.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RfaSettings {
+    /// Lag terms n_L of eq. 8.
+    pub lags: usize,
+    /// Doublet-lattice panels (Richardson with twice as many).
+    pub panels: usize,
+    /// Mach numbers of the fit, increasing.
+    pub machs: Vec<f64>,
+    /// Largest reduced frequency of the data.
+    pub k_max: f64,
+    /// Highest harmonic per rev the fit must hold at every Mach number.
+    pub max_harmonic: f64,
+}
+
+impl Default for RfaSettings {
+    fn default() -> Self {
+        RfaSettings {
+            lags: 4,
+            panels: 30,
+            machs: vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
+            k_max: 2.0,
+            max_harmonic: 10.0,
+        }
+    }
+}
+
 /// Measurement noise on the hub loads the analyser and controller see.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SensorSettings {
@@ -220,6 +247,8 @@ pub struct RotorConfig {
     pub solver: SolverSettings,
     /// Measurement noise.
     pub sensors: SensorSettings,
+    /// RFA fit settings.
+    pub rfa: RfaSettings,
 }
 
 impl Default for RotorConfig {
@@ -293,6 +322,7 @@ impl Default for RotorConfig {
                 hub_noise: 0.0,
                 seed: 1,
             },
+            rfa: RfaSettings::default(),
         }
     }
 }

@@ -19,6 +19,7 @@ pub mod messages;
 pub mod params;
 pub mod possio;
 pub mod quadrature;
+pub mod rfa;
 pub mod rotor;
 pub mod scaling;
 pub mod structure;

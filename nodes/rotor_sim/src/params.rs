@@ -101,6 +101,26 @@ pub fn declarations() -> Vec<ParamDecl> {
                 _ => Err("each damping ratio must be between 0 and 1".into()),
             }),
         ParamDecl::string("aero.model", "quasisteady", "aerodynamic model").one_of(&["quasisteady"]),
+        ParamDecl::integer("aero.rfa.lags", 4, "RFA: lag terms n_L of eq. 8 (Roger's approximation)").int_range(1, 8),
+        ParamDecl::integer("aero.rfa.panels", 30, "RFA: doublet-lattice panels on the chord (Richardson with twice as many)")
+            .int_range(10, 400),
+        ParamDecl::double_array("aero.rfa.machs", &[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8], "RFA: Mach numbers of the fit (the matrices interpolate between them)")
+            .array_len(2, 20)
+            .check("increasing, in [0, 0.9]", |v| match v {
+                acf_common::ParamValue::DoubleArray(a)
+                    if a.iter().all(|m| (0.0..=0.9).contains(m)) && a.windows(2).all(|w| w[1] > w[0]) =>
+                {
+                    Ok(())
+                }
+                _ => Err("Mach numbers must increase and lie in [0, 0.9]".into()),
+            }),
+        ParamDecl::double("aero.rfa.k_max", 2.0, "RFA: largest reduced frequency k = omega b / U of the data").range(0.2, 10.0),
+        ParamDecl::double(
+            "aero.rfa.max_harmonic",
+            10.0,
+            "RFA: highest harmonic per rev held at every Mach number: fitted range k <= n (b/R) M_tip / M",
+        )
+        .range(1.0, 100.0),
         ParamDecl::double("aero.flap_correction", f.correction, "flap correction factor C_f (Table 1: 0.6)")
             .range(0.0, 1.0),
         ParamDecl::double("flap.center", f.center, "flap midpoint x_cs/R (Table 1: 0.75)").range(0.05, 0.99),
@@ -323,6 +343,13 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
         panels[1].max(1) as usize,
         panels[2].max(1) as usize,
     ];
+    c.rfa = crate::config::RfaSettings {
+        lags: p.usize("aero.rfa.lags")?,
+        panels: p.usize("aero.rfa.panels")?,
+        machs: p.f64_array("aero.rfa.machs")?.to_vec(),
+        k_max: p.f64("aero.rfa.k_max")?,
+        max_harmonic: p.f64("aero.rfa.max_harmonic")?,
+    };
     c.sensors.hub_noise = p.f64("measurement.hub_noise")?;
     c.sensors.seed = p.i64("measurement.seed")?.max(0) as u64;
     c.trim.tolerance = p.f64("trim.tolerance")?;

@@ -1,0 +1,409 @@
+//! Rational function approximation of the airfoil/flap oscillatory airloads (paper
+//! section 4.2, eq. 8, Roger's least-squares form):
+//!   Q~(s) = C0 + C1 s + sum_{n=1}^{n_L} s / (s + gamma_n) C_{n+1},   s = i k,
+//! fitted to the doublet-lattice data of `possio` for the generalized motions (W0, W1,
+//! D0, D1) and loads (Cl, Cm, Ch). One set of poles gamma_n serves every Mach number, so
+//! the real matrices C_j interpolate in Mach and the aerodynamic states of eq. 10 keep
+//! their meaning as the Mach number changes along the span and around the azimuth.
+//!
+//! C0 is held to the steady data (Q at k = 0), so steady loads are exact; C1 and the lag
+//! matrices follow by linear least squares for given poles, and the poles by minimizing
+//! the summed squared error, each element relative to its largest magnitude over k, over
+//! all Mach numbers (Nelder-Mead on log gamma).
+
+use crate::possio::{airloads, C64};
+use nalgebra::{DMatrix, DVector};
+
+/// Oscillatory data Q(ik) on a grid of Mach numbers, each over its fitted range of
+/// reduced frequency.
+#[derive(Clone, Debug)]
+pub struct Table {
+    /// Mach numbers, increasing.
+    pub machs: Vec<f64>,
+    /// ks[mach]: reduced frequencies, increasing, the first 0.
+    pub ks: Vec<Vec<f64>>,
+    /// data[mach][k]: the 3 x 4 matrix Q (Cl, Cm, Ch by W0, W1, D0, D1).
+    pub data: Vec<Vec<[[C64; 4]; 3]>>,
+}
+
+/// The reduced frequencies a rotor section meets at Mach number M: harmonics up to
+/// n_max per rev give k = n Omega b / U = n (b/R) M_tip / M, so the fitted range at M is
+/// k <= min(k_max, n_max (b/R) M_tip / M). High Mach numbers occur only near the
+/// advancing tip, where the reduced frequencies are small.
+pub fn fitted_range(mach: f64, k_max: f64, n_max: f64, b_over_r: f64, tip_mach: f64) -> f64 {
+    if mach <= 0.0 {
+        return k_max;
+    }
+    k_max.min(n_max * b_over_r * tip_mach / mach)
+}
+
+impl Table {
+    /// Doublet-lattice data for flap hinge `hinge` and moment axis `axis` (semichords
+    /// aft of mid-chord), `panels` panels (Richardson with twice as many), at the
+    /// reduced frequencies of `ks` (starting at 0) up to `k_limit(M)` for each Mach
+    /// number, the limit itself added as the last point.
+    pub fn compute(
+        hinge: f64,
+        axis: f64,
+        machs: &[f64],
+        ks: &[f64],
+        panels: usize,
+        k_limit: &dyn Fn(f64) -> f64,
+    ) -> Result<Table, String> {
+        if ks.first() != Some(&0.0) {
+            return Err("the reduced-frequency grid must start at k = 0".into());
+        }
+        let mut data = Vec::with_capacity(machs.len());
+        let mut grids = Vec::with_capacity(machs.len());
+        for &m in machs {
+            if !(0.0..0.95).contains(&m) {
+                return Err(format!("Mach number {m} outside [0, 0.95)"));
+            }
+            let lim = k_limit(m);
+            let mut grid: Vec<f64> = ks
+                .iter()
+                .copied()
+                .filter(|k| *k < lim * (1.0 - 1e-9))
+                .collect();
+            grid.push(lim);
+            if grid.len() < 4 {
+                return Err(format!(
+                    "fitted range k <= {lim:.3} at M = {m} holds fewer than 4 frequencies"
+                ));
+            }
+            let row = grid
+                .iter()
+                .map(|&k| airloads(panels, hinge, axis, k.max(1e-9), m))
+                .collect::<Result<Vec<_>, _>>()?;
+            data.push(row);
+            grids.push(grid);
+        }
+        Ok(Table {
+            machs: machs.to_vec(),
+            ks: grids,
+            data,
+        })
+    }
+}
+
+/// The fitted approximation.
+#[derive(Clone, Debug)]
+pub struct Rfa {
+    /// Lag poles gamma_n (per semichord of travel), shared by all Mach numbers.
+    pub poles: Vec<f64>,
+    /// Mach numbers of the fit.
+    pub machs: Vec<f64>,
+    /// coeffs[mach][j][load][motion]: C0, C1, C2 .. C_{n_L+1}.
+    pub coeffs: Vec<Vec<[[f64; 4]; 3]>>,
+    /// errors[mach][load][motion]: largest |Q~ - Q| over k relative to the element's
+    /// largest |Q| over k.
+    pub errors: Vec<[[f64; 4]; 3]>,
+}
+
+/// s / (s + gamma) at s = i k.
+fn lag(k: f64, g: f64) -> C64 {
+    let s = C64::new(0.0, k);
+    s / (s + g)
+}
+
+/// Least-squares coefficients of one element at one Mach number for given poles, and
+/// its relative error. `q[k]` is the element's data.
+fn fit_element(ks: &[f64], q: &[C64], poles: &[f64]) -> (Vec<f64>, f64) {
+    let nl = poles.len();
+    let c0 = q[0].re;
+    let rows: Vec<usize> = (1..ks.len()).collect();
+    let mut a = DMatrix::<f64>::zeros(2 * rows.len(), nl + 1);
+    let mut b = DVector::<f64>::zeros(2 * rows.len());
+    for (r, &i) in rows.iter().enumerate() {
+        let k = ks[i];
+        // Re: sum Re(lag) c_{n+1} = Re Q - C0; Im: k C1 + sum Im(lag) c_{n+1} = Im Q.
+        a[(2 * r + 1, 0)] = k;
+        for (n, g) in poles.iter().enumerate() {
+            let l = lag(k, *g);
+            a[(2 * r, n + 1)] = l.re;
+            a[(2 * r + 1, n + 1)] = l.im;
+        }
+        b[2 * r] = q[i].re - c0;
+        b[2 * r + 1] = q[i].im;
+    }
+    let x = a
+        .clone()
+        .svd(true, true)
+        .solve(&b, 1e-12)
+        .unwrap_or_else(|_| DVector::zeros(nl + 1));
+    let mut coeffs = vec![c0];
+    coeffs.extend(x.iter().copied());
+    let scale = q.iter().map(|v| v.norm()).fold(0.0, f64::max).max(1e-12);
+    let err = ks
+        .iter()
+        .zip(q)
+        .map(|(k, v)| (eval_element(&coeffs, poles, *k) - v).norm())
+        .fold(0.0, f64::max)
+        / scale;
+    (coeffs, err)
+}
+
+/// Q~ of one element at reduced frequency k.
+fn eval_element(coeffs: &[f64], poles: &[f64], k: f64) -> C64 {
+    let mut v = C64::new(coeffs[0], coeffs[1] * k);
+    for (n, g) in poles.iter().enumerate() {
+        v += lag(k, *g) * coeffs[n + 2];
+    }
+    v
+}
+
+/// Fit with fixed poles.
+pub fn fit_with_poles(t: &Table, poles: &[f64]) -> Rfa {
+    let mut coeffs = Vec::new();
+    let mut errors = Vec::new();
+    for (row, ks) in t.data.iter().zip(&t.ks) {
+        let mut cm = vec![[[0.0; 4]; 3]; poles.len() + 2];
+        let mut em = [[0.0; 4]; 3];
+        for i in 0..3 {
+            for j in 0..4 {
+                let q: Vec<C64> = row.iter().map(|m| m[i][j]).collect();
+                let (c, e) = fit_element(ks, &q, poles);
+                for (n, v) in c.iter().enumerate() {
+                    cm[n][i][j] = *v;
+                }
+                em[i][j] = e;
+            }
+        }
+        coeffs.push(cm);
+        errors.push(em);
+    }
+    Rfa {
+        poles: poles.to_vec(),
+        machs: t.machs.clone(),
+        coeffs,
+        errors,
+    }
+}
+
+/// Summed squared relative error of a fit (the pole objective).
+fn objective(t: &Table, poles: &[f64]) -> f64 {
+    let mut total = 0.0;
+    for (row, ks) in t.data.iter().zip(&t.ks) {
+        for i in 0..3 {
+            for j in 0..4 {
+                let q: Vec<C64> = row.iter().map(|m| m[i][j]).collect();
+                let (c, _) = fit_element(ks, &q, poles);
+                let scale = q.iter().map(|v| v.norm()).fold(0.0, f64::max).max(1e-12);
+                total += ks
+                    .iter()
+                    .zip(&q)
+                    .map(|(k, v)| ((eval_element(&c, poles, *k) - v).norm() / scale).powi(2))
+                    .sum::<f64>();
+            }
+        }
+    }
+    total
+}
+
+/// Fit with `n_lags` poles optimized for minimum error (Nelder-Mead on log gamma from a
+/// geometric spread over the fitted frequency range).
+pub fn fit(t: &Table, n_lags: usize) -> Result<Rfa, String> {
+    if n_lags == 0 || n_lags > 8 {
+        return Err(format!("aero.rfa.lags = {n_lags}: give 1 to 8 lag terms"));
+    }
+    let k_max = t.ks.iter().flatten().copied().fold(0.0, f64::max).max(0.1);
+    let start: Vec<f64> = (0..n_lags)
+        .map(|n| (0.05 * k_max * (20.0f64).powf(n as f64 / (n_lags.max(2) - 1) as f64)).ln())
+        .collect();
+    let f = |p: &[f64]| -> f64 {
+        let poles: Vec<f64> = p.iter().map(|v| v.exp()).collect();
+        // Coincident poles make the least squares degenerate: keep them apart.
+        let mut s = poles.clone();
+        s.sort_by(f64::total_cmp);
+        if s.windows(2).any(|w| w[1] < 1.02 * w[0]) || s[0] < 1e-3 || s[s.len() - 1] > 50.0 {
+            return f64::INFINITY;
+        }
+        objective(t, &poles)
+    };
+    let best = nelder_mead(&f, &start, 0.3, 400);
+    let mut poles: Vec<f64> = best.iter().map(|v| v.exp()).collect();
+    poles.sort_by(f64::total_cmp);
+    Ok(fit_with_poles(t, &poles))
+}
+
+/// Nelder-Mead simplex minimization (Lagarias et al., SIAM J. Optim. 9, 1998: the
+/// standard coefficients 1, 2, 1/2, 1/2), from `x0` with initial step `step`.
+fn nelder_mead(f: &dyn Fn(&[f64]) -> f64, x0: &[f64], step: f64, iters: usize) -> Vec<f64> {
+    let n = x0.len();
+    let mut simplex: Vec<(Vec<f64>, f64)> = (0..=n)
+        .map(|i| {
+            let mut x = x0.to_vec();
+            if i > 0 {
+                x[i - 1] += step;
+            }
+            let v = f(&x);
+            (x, v)
+        })
+        .collect();
+    for _ in 0..iters {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let best = simplex[0].1;
+        let worst = simplex[n].1;
+        if (worst - best).abs() <= 1e-10 * best.abs().max(1e-12) {
+            break;
+        }
+        let centroid: Vec<f64> = (0..n)
+            .map(|d| simplex[..n].iter().map(|p| p.0[d]).sum::<f64>() / n as f64)
+            .collect();
+        let along = |t: f64| -> Vec<f64> {
+            (0..n)
+                .map(|d| centroid[d] + t * (simplex[n].0[d] - centroid[d]))
+                .collect()
+        };
+        let xr = along(-1.0);
+        let fr = f(&xr);
+        if fr < simplex[0].1 {
+            let xe = along(-2.0);
+            let fe = f(&xe);
+            simplex[n] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < simplex[n - 1].1 {
+            simplex[n] = (xr, fr);
+        } else {
+            let xc = if fr < simplex[n].1 {
+                along(-0.5)
+            } else {
+                along(0.5)
+            };
+            let fc = f(&xc);
+            if fc < fr.min(simplex[n].1) {
+                simplex[n] = (xc, fc);
+            } else {
+                let x_best = simplex[0].0.clone();
+                for p in simplex.iter_mut().skip(1) {
+                    let x: Vec<f64> =
+                        p.0.iter()
+                            .zip(&x_best)
+                            .map(|(a, b)| b + 0.5 * (a - b))
+                            .collect();
+                    let v = f(&x);
+                    *p = (x, v);
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    simplex[0].0.clone()
+}
+
+impl Rfa {
+    /// The coefficient matrices at Mach number `mach`: beta C_j linear in Mach between
+    /// the fitted ones (held constant outside), beta = sqrt(1 - M^2). Prandtl-Glauert
+    /// scaling makes beta C nearly linear in M where C itself steepens towards M = 0.8
+    /// (interpolating C directly gave 3.5% error at M = 0.75, beta C 1% or less).
+    pub fn coefficients_at(&self, mach: f64) -> Vec<[[f64; 4]; 3]> {
+        let m = &self.machs;
+        let (i, t) = if mach <= m[0] {
+            (0, 0.0)
+        } else if mach >= m[m.len() - 1] {
+            (m.len() - 2, 1.0)
+        } else {
+            let i = m.windows(2).position(|w| mach <= w[1]).unwrap_or(0);
+            (i, (mach - m[i]) / (m[i + 1] - m[i]))
+        };
+        if m.len() == 1 {
+            return self.coeffs[0].clone();
+        }
+        let beta = |x: f64| (1.0 - x * x).sqrt();
+        let (ba, bb) = (beta(m[i]), beta(m[i + 1]));
+        let b_at = beta(mach.clamp(m[0], m[m.len() - 1]));
+        self.coeffs[i]
+            .iter()
+            .zip(&self.coeffs[i + 1])
+            .map(|(a, b)| {
+                let mut c = [[0.0; 4]; 3];
+                for r in 0..3 {
+                    for s in 0..4 {
+                        c[r][s] = (ba * a[r][s] + t * (bb * b[r][s] - ba * a[r][s])) / b_at;
+                    }
+                }
+                c
+            })
+            .collect()
+    }
+
+    /// Q~(ik) at Mach number `mach`.
+    pub fn eval(&self, mach: f64, k: f64) -> [[C64; 4]; 3] {
+        let c = self.coefficients_at(mach);
+        let mut q = [[C64::new(0.0, 0.0); 4]; 3];
+        for r in 0..3 {
+            for s in 0..4 {
+                let e: Vec<f64> = c.iter().map(|m| m[r][s]).collect();
+                q[r][s] = eval_element(&e, &self.poles, k);
+            }
+        }
+        q
+    }
+
+    /// Largest relative element error at each Mach number.
+    pub fn error_per_mach(&self) -> Vec<f64> {
+        self.errors
+            .iter()
+            .map(|e| e.iter().flatten().copied().fold(0.0, f64::max))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reduced frequencies 0 to 2, denser at low k where the loads change fastest.
+    fn ks() -> Vec<f64> {
+        vec![
+            0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.3, 1.6, 2.0,
+        ]
+    }
+
+    /// Table 1's rotor: b/R = 0.0275, tip Mach 0.64 (Bo105 scaling: 218 m/s at sea
+    /// level), harmonics up to 10/rev.
+    fn table_1_range(m: f64) -> f64 {
+        fitted_range(m, 2.0, 10.0, 0.0275, 0.64)
+    }
+
+    /// Four lag terms fit the Table 1 servo flap's oscillatory data (hinge at 75% chord,
+    /// c = 0.5; moments about the quarter chord) within 2% of each element's largest
+    /// magnitude at every Mach number from 0 to 0.8 over the rotor's fitted range, with
+    /// one pole set (issue 6's acceptance bound); C0 reproduces the steady data exactly.
+    #[test]
+    fn roger_fit_within_two_percent() {
+        let machs = [0.0, 0.2, 0.4, 0.6, 0.8];
+        let t = Table::compute(0.5, -0.5, &machs, &ks(), 30, &table_1_range).unwrap();
+        let rfa = fit(&t, 4).unwrap();
+        let e = rfa.error_per_mach();
+        for (m, err) in machs.iter().zip(&e) {
+            assert!(
+                *err < 0.02,
+                "M {m}: fit error {:.2}% (poles {:?})",
+                100.0 * err,
+                rfa.poles
+            );
+        }
+        assert!(rfa.poles.iter().all(|p| *p > 0.0));
+        for (mi, row) in t.data.iter().enumerate() {
+            let q0 = rfa.eval(machs[mi], 0.0);
+            for i in 0..3 {
+                for j in 0..4 {
+                    assert!((q0[i][j] - row[0][i][j]).norm() < 1e-6, "{i} {j}");
+                }
+            }
+        }
+        // Interpolation in Mach lands between neighbours.
+        let mid = rfa.eval(0.2, 0.0)[0][0].re;
+        let (a, b) = (rfa.eval(0.0, 0.0)[0][0].re, rfa.eval(0.4, 0.0)[0][0].re);
+        assert!(mid > a.min(b) && mid < a.max(b));
+    }
+
+    /// The fit improves with more lag terms (the optimizer finds at least as good poles).
+    #[test]
+    fn more_lags_fit_better() {
+        let t = Table::compute(0.5, -0.5, &[0.0], &ks(), 30, &table_1_range).unwrap();
+        let e2 = fit(&t, 2).unwrap().error_per_mach()[0];
+        let e4 = fit(&t, 4).unwrap().error_per_mach()[0];
+        assert!(e4 < e2, "2 lags {e2}, 4 lags {e4}");
+    }
+}
