@@ -13,6 +13,8 @@
 
 use crate::possio::{airloads, C64};
 use nalgebra::{DMatrix, DVector};
+#[cfg(test)]
+use std::f64::consts::PI;
 
 /// Oscillatory data Q(ik) on a grid of Mach numbers, each over its fitted range of
 /// reduced frequency.
@@ -348,6 +350,117 @@ impl Rfa {
     }
 }
 
+/// The generalized motions of the paper's eq. 9 from a section's motion, velocities:
+/// W0 = w_n - a b alpha_dot (mid-chord normal velocity, up through the chord positive,
+/// so that W0/U is the angle of attack there), W1 = b alpha_dot, and the flap's
+/// D0 = C_f U delta, D1 = C_f b delta_dot: the paper applies C_f to the flap
+/// generalized motions (section 6.2).
+pub fn generalized_motions(
+    w_n: f64,
+    alpha_dot: f64,
+    u: f64,
+    delta: [f64; 2],
+    a: f64,
+    b: f64,
+    cf: f64,
+) -> [f64; 4] {
+    [
+        w_n - a * b * alpha_dot,
+        b * alpha_dot,
+        cf * u * delta[0],
+        cf * b * delta[1],
+    ]
+}
+
+/// The aerodynamic state space of eq. 10 for one blade section:
+///   x_n' = -(U/b) gamma_n x_n + h',   n = 1..n_L   (x_n has one entry per motion),
+///   f = (1/U) (C0 h + C1 (b/U) h' + sum_n C_{n+1} x_n),  f = (Cl, Cm, Ch).
+/// The loads per unit span, L = rho U^2 b Cl, M = 2 rho U^2 b^2 Cm, H = 2 rho U^2 b^2 Ch,
+/// are written as rho b (U (C0 h + D x) + b C1 h') and 2 rho b^2 (...), which stay
+/// regular as U -> 0.
+#[derive(Clone, Debug)]
+pub struct SectionModel {
+    /// The fit.
+    pub rfa: Rfa,
+    /// Semichord b / R.
+    pub b: f64,
+    /// Air density rho R^2 / m.
+    pub rho: f64,
+}
+
+/// Loads per unit span from the RFA: lift (up), moment about the elastic axis (nose up),
+/// flap hinge moment (trailing edge down).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RfaLoads {
+    /// Lift L.
+    pub lift: f64,
+    /// Pitching moment M.
+    pub moment: f64,
+    /// Hinge moment H.
+    pub hinge: f64,
+}
+
+impl SectionModel {
+    /// Number of aerodynamic states per section, 4 n_L.
+    pub fn states(&self) -> usize {
+        4 * self.rfa.poles.len()
+    }
+
+    /// Advance the states over `dt` with the chordwise speed going from `u0` to `u1` and
+    /// the motions from `h0` to `h1` (h' constant over the step): the exact solution of
+    /// the linear state equation with U at mid-step, x <- e^{-a dt} x + (1 - e^{-a dt})/a
+    /// h', a = gamma_n U / b. It is stable for any step, so the fastest pole at the
+    /// advancing tip needs no small step. In reverse flow (U <= 0) the loads are zero
+    /// (the paper's reverse-flow rule) and the states decay at the rate of |U| without
+    /// forcing, so they come out of it at rest rather than wound up.
+    pub fn step(&self, x: &mut [f64], u0: f64, u1: f64, h0: [f64; 4], h1: [f64; 4], dt: f64) {
+        let u = 0.5 * (u0 + u1);
+        let reverse = u <= 0.0;
+        for (n, g) in self.rfa.poles.iter().enumerate() {
+            let a = g * u.abs() / self.b;
+            let decay = (-a * dt).exp();
+            // (1 - e^{-a dt})/a, written so that a -> 0 gives dt.
+            let gain = if a * dt > 1e-8 {
+                (1.0 - decay) / a
+            } else {
+                dt * (1.0 - 0.5 * a * dt)
+            };
+            for j in 0..4 {
+                let hd = if reverse { 0.0 } else { (h1[j] - h0[j]) / dt };
+                let xi = &mut x[4 * n + j];
+                *xi = decay * *xi + gain * hd;
+            }
+        }
+    }
+
+    /// Loads per unit span at speed `u`, Mach number `mach`, motions `h` and their rates
+    /// `h_dot`, states `x`.
+    pub fn loads(&self, x: &[f64], u: f64, mach: f64, h: [f64; 4], h_dot: [f64; 4]) -> RfaLoads {
+        if u <= 0.0 {
+            return RfaLoads::default();
+        }
+        let c = self.rfa.coefficients_at(mach);
+        let mut f = [0.0; 3];
+        for (r, fr) in f.iter_mut().enumerate() {
+            let mut steady = 0.0;
+            let mut rate = 0.0;
+            for j in 0..4 {
+                steady += c[0][r][j] * h[j];
+                rate += c[1][r][j] * h_dot[j];
+                for n in 0..self.rfa.poles.len() {
+                    steady += c[n + 2][r][j] * x[4 * n + j];
+                }
+            }
+            *fr = u * steady + self.b * rate;
+        }
+        RfaLoads {
+            lift: self.rho * self.b * f[0],
+            moment: 2.0 * self.rho * self.b * self.b * f[1],
+            hinge: 2.0 * self.rho * self.b * self.b * f[2],
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -396,6 +509,76 @@ mod tests {
         let mid = rfa.eval(0.2, 0.0)[0][0].re;
         let (a, b) = (rfa.eval(0.0, 0.0)[0][0].re, rfa.eval(0.4, 0.0)[0][0].re);
         assert!(mid > a.min(b) && mid < a.max(b));
+    }
+
+    /// The time-domain state space (eq. 10), driven harmonically at constant U, settles
+    /// to the frequency response of the fit, Q~(ik) h (harmonic balance of the discrete
+    /// solution; the exact step leaves only the O(dt^2) error of a constant h' per step).
+    /// And at a step 30 times the fastest pole's time constant (far beyond what the
+    /// advancing tip needs) it stays bounded and tends to the quasi-static loads.
+    #[test]
+    fn state_space_reproduces_the_fit() {
+        let t = Table::compute(0.5, -0.5, &[0.0, 0.4], &ks(), 30, &table_1_range).unwrap();
+        let rfa = fit(&t, 4).unwrap();
+        let model = SectionModel {
+            rfa: rfa.clone(),
+            b: 1.0,
+            rho: 1.0,
+        };
+        let (k, mach) = (0.3, 0.2);
+        for j in 0..4 {
+            let mut x = vec![0.0; model.states()];
+            let dt = 2.0 * PI / k / 2000.0;
+            let h_at = |t: f64| {
+                let mut h = [0.0; 4];
+                h[j] = (k * t).cos();
+                h
+            };
+            let hd_at = |t: f64| {
+                let mut h = [0.0; 4];
+                h[j] = -k * (k * t).sin();
+                h
+            };
+            // 40 periods to settle the slowest pole, then one period analysed.
+            let n_settle = 40 * 2000;
+            for i in 0..n_settle {
+                let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
+                model.step(&mut x, 1.0, 1.0, h_at(t0), h_at(t1), dt);
+            }
+            let mut acc = [C64::new(0.0, 0.0); 3];
+            for i in 0..2000 {
+                let t0 = (n_settle + i) as f64 * dt;
+                let l = model.loads(&x, 1.0, mach, h_at(t0), hd_at(t0));
+                let e = C64::new(0.0, -k * t0).exp() * (2.0 / 2000.0);
+                acc[0] += e * l.lift;
+                acc[1] += e * (l.moment / 2.0);
+                acc[2] += e * (l.hinge / 2.0);
+                model.step(&mut x, 1.0, 1.0, h_at(t0), h_at(t0 + dt), dt);
+            }
+            let want = rfa.eval(mach, k);
+            for r in 0..3 {
+                let scale = want[r][j].norm().max(0.05);
+                assert!(
+                    (acc[r] - want[r][j]).norm() < 2e-3 * scale,
+                    "motion {j} load {r}: {} vs {}",
+                    acc[r],
+                    want[r][j]
+                );
+            }
+        }
+        // A huge step: bounded, quasi-static.
+        let mut x = vec![0.0; model.states()];
+        let h = [0.1, 0.0, 0.0, 0.0];
+        model.step(&mut x, 1.0, 1.0, [0.0; 4], h, 30.0 / (rfa.poles[3]));
+        assert!(x.iter().all(|v| v.is_finite() && v.abs() < 1.0));
+        // Reverse flow: no loads, states decay unforced.
+        let mut xr = vec![0.01; model.states()];
+        model.step(&mut xr, -0.5, -0.5, [0.0; 4], [1.0; 4], 1.0);
+        assert!(xr.iter().all(|v| v.abs() < 0.01));
+        assert_eq!(
+            model.loads(&xr, -0.5, 0.0, [1.0; 4], [0.0; 4]),
+            RfaLoads::default()
+        );
     }
 
     /// The fit improves with more lag terms (the optimizer finds at least as good poles).
