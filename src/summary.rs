@@ -160,6 +160,10 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
                                                               "frequency_per_rev": m.frequency})).collect::<Vec<_>>()})
             }).collect::<Vec<_>>())
         });
+    let aero_model = match case.rotor.aero_model {
+        rotor_sim::config::AeroModel::Quasisteady => "quasisteady",
+        rotor_sim::config::AeroModel::Rfa => "rfa",
+    };
     let blade_model = match case.rotor.blade_model {
         rotor_sim::config::BladeModel::Rigid => "rigid",
         rotor_sim::config::BladeModel::Elastic => "elastic",
@@ -173,7 +177,7 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
         "params_file": case.params_file.display().to_string(),
         "git_commit": git,
         "resolved_parameters": resolved_json(case),
-        "models": {"blade": blade_model, "aero": "quasisteady", "inflow": inflow,
+        "models": {"blade": blade_model, "aero": aero_model, "inflow": inflow,
                    "solver": "time_domain_rk4_periodic_shooting"},
         "advance_ratio": case.rotor.flight.advance_ratio,
         "revolutions": revolutions,

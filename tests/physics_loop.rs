@@ -112,7 +112,7 @@ fn closed_loop_mu030_converges_and_is_deterministic() {
 /// of a degree (collective and shaft angle within 0.2 deg, cyclics within 1 deg; the
 /// cyclics feel the higher modes and the elastic twist).
 #[test]
-fn elastic_blade_closed_loops_mu030_and_mu015() {
+fn elastic_blade_closed_loops_mu030_and_mu015_qs_and_rfa() {
     for (elastic, rigid) in [
         ("mu030_qs_uniform_elastic.yaml", "mu030_qs_uniform.yaml"),
         ("mu015_qs_uniform_elastic.yaml", "mu015_qs_uniform.yaml"),
@@ -136,6 +136,29 @@ fn elastic_blade_closed_loops_mu030_and_mu015() {
         assert_eq!(se["models"]["blade"], "elastic");
         let peak = se["flap"]["peak_deg"].as_f64().unwrap();
         assert!(peak <= ce.controller.delta_max.to_degrees() * 1.001);
+        // The same blade and inflow with the RFA aerodynamics: the loop closes too, and,
+        // as the paper finds (section 6.1, Figs. 10-11 and 14-15; conclusions 3 and 6),
+        // RFA needs larger flap angles and more flap power than quasisteady theory.
+        let rfa_file = elastic.replace("_qs_", "_rfa_");
+        let ca = load(&rfa_file);
+        assert_eq!(ca.rotor.aero_model, rotor_sim::config::AeroModel::Rfa);
+        let a = run_closed_loop(&ca, &mut |_| {});
+        assert!(a.error.is_none(), "{rfa_file}: {:?}", a.error);
+        assert!(a.converged(), "{rfa_file}: controller did not converge");
+        let sa = summary_json(&ca, &a, 0.0, "test");
+        assert_eq!(sa["models"]["aero"], "rfa");
+        let red_a = sa["vibration"]["reduction_pct"].as_f64().unwrap();
+        assert!(red_a >= 80.0, "{rfa_file}: sqrt(J_z) reduction {red_a}%");
+        let peak_a = sa["flap"]["peak_deg"].as_f64().unwrap();
+        assert!(
+            peak_a > peak,
+            "{rfa_file}: peak flap RFA {peak_a} vs QS {peak}"
+        );
+        let (pa, pq) = (
+            sa["flap_power"]["mean_abs"].as_f64().unwrap(),
+            se["flap_power"]["mean_abs"].as_f64().unwrap(),
+        );
+        assert!(pa > pq, "{rfa_file}: mean |P| RFA {pa:e} vs QS {pq:e}");
         let r = run_closed_loop(&cr, &mut |_| {});
         let sr = summary_json(&cr, &r, 0.0, "test");
         for (key, tol) in [

@@ -1,12 +1,12 @@
-//! Revolutions per wall second, elastic vs rigid blade, uniform inflow (issue 5's
-//! benchmark). Table 1 at mu = 0.30, trim held at a settled state, no flap: the cost
+//! Revolutions per wall second, elastic vs rigid blade and RFA vs quasisteady
+//! aerodynamics, uniform inflow (issues 5 and 6). Table 1 at mu = 0.30, trim held at a settled state, no flap: the cost
 //! of integrating the blades, not of trimming. Prints medians of repeated runs and
 //! the ratio; machines here are noisy, so read the ratio, not the absolutes.
 //!
 //!   cargo bench -p rotor_sim --bench blade_models
 
 use rotor_sim::blade::BladeOutput;
-use rotor_sim::config::{BladeModel, RotorConfig};
+use rotor_sim::config::{AeroModel, BladeModel, RotorConfig};
 use rotor_sim::dynamics::Blade;
 use rotor_sim::rotor::Rotor;
 use std::time::Instant;
@@ -16,9 +16,10 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn rotor(model: BladeModel) -> Rotor {
+fn rotor(model: BladeModel, aero: AeroModel) -> Rotor {
     let mut cfg = RotorConfig {
         blade_model: model,
+        aero_model: aero,
         ..Default::default()
     };
     cfg.trim.held = true;
@@ -35,11 +36,13 @@ fn rotor(model: BladeModel) -> Rotor {
 fn main() {
     let reps = 7;
     let mut rows = Vec::new();
-    for (name, model) in [
-        ("rigid", BladeModel::Rigid),
-        ("elastic", BladeModel::Elastic),
+    for (name, model, aero) in [
+        ("rigid", BladeModel::Rigid, AeroModel::Quasisteady),
+        ("elastic", BladeModel::Elastic, AeroModel::Quasisteady),
+        ("rigid rfa", BladeModel::Rigid, AeroModel::Rfa),
+        ("elastic rfa", BladeModel::Elastic, AeroModel::Rfa),
     ] {
-        let mut r = rotor(model);
+        let mut r = rotor(model, aero);
         let times: Vec<f64> = (0..reps)
             .map(|_| {
                 let t = Instant::now();
@@ -56,6 +59,7 @@ fn main() {
             theta: [0.15, 0.01, 0.0],
             delta: [0.01, 0.0, 0.0],
             free_stream: nalgebra::Vector3::new(0.3, 0.0, -0.02),
+            t: 0.0,
             inflow: [0.04, 0.0, 0.0],
         };
         let evals = 2000;
@@ -64,7 +68,7 @@ fn main() {
                 let t = Instant::now();
                 for _ in 0..evals {
                     let mut o = BladeOutput::default();
-                    b.derivatives(&x, &u, Some(&mut o), &mut dx);
+                    b.derivatives(&x, &u, None, Some(&mut o), &mut dx);
                     std::hint::black_box(&dx);
                 }
                 t.elapsed().as_secs_f64() / evals as f64
@@ -73,7 +77,7 @@ fn main() {
         let per_rev = median(times);
         let per_eval = median(eval_times);
         println!(
-            "{name:<8} states {:>2}  revolution {:>8.2} ms (median of {reps})  {:>7.2} rev/s  derivative {:>7.2} us",
+            "{name:<12} states {:>2}  revolution {:>8.2} ms (median of {reps})  {:>7.2} rev/s  derivative {:>7.2} us",
             b.states(),
             per_rev * 1e3,
             1.0 / per_rev,
@@ -82,7 +86,12 @@ fn main() {
         rows.push(per_rev);
     }
     println!(
-        "elastic / rigid time per revolution: {:.2}",
+        "elastic / rigid time per revolution (quasisteady): {:.2}",
         rows[1] / rows[0]
+    );
+    println!(
+        "RFA / quasisteady time per revolution: rigid {:.2}, elastic {:.2}",
+        rows[2] / rows[0],
+        rows[3] / rows[1]
     );
 }

@@ -81,6 +81,8 @@ pub struct BladeInput {
     pub delta: [f64; 3],
     /// Free-stream air velocity in the hub frame (x aft, y starboard, z up).
     pub free_stream: Vector3<f64>,
+    /// Time (psi of blade 0) of this evaluation, for the RFA states.
+    pub t: f64,
     /// Induced inflow lambda_i(r, psi) = l0 (1 + kx r cos psi + ky r sin psi), down.
     pub inflow: [f64; 3],
 }
@@ -297,10 +299,15 @@ impl RigidBlade {
 
     /// State derivative (Kane's equations) and, if asked, the outputs at this instant.
     /// x = [beta, zeta, phi, beta_dot, zeta_dot, phi_dot].
+    ///
+    /// With `aero`, the sections use the RFA state space (eq. 10) instead of the
+    /// quasisteady theory: lift along the normal to the relative wind, moment and hinge
+    /// moment from the RFA, no apparent-mass terms (the RFA's C1 carries them).
     pub fn derivatives(
         &self,
         x: &[f64; 6],
         u: &BladeInput,
+        mut aero: Option<crate::rfa::AeroCtx>,
         out: Option<&mut BladeOutput>,
     ) -> [f64; 6] {
         let z = Vector3::z();
@@ -365,7 +372,8 @@ impl RigidBlade {
             Vec::with_capacity(2 * self.stations.len());
         let mut tip_lift = 0.0;
         let d_am = self.b / (2.0 * 2f64.sqrt());
-        for st in &self.stations {
+        let mut hinge_rfa = 0.0;
+        for (si, st) in self.stations.iter().enumerate() {
             let cs = cmat * rot_x(self.twist * (st.r - 0.75));
             let t_hat = cs * Vector3::y();
             let n_hat = cs * z;
@@ -389,6 +397,45 @@ impl RigidBlade {
                 n_rotation: n_dot.dot(&(v_air - v_mid)),
                 delta: if st.on_flap { u.delta } else { [0.0; 3] },
             };
+            if let Some(ctx) = aero.as_mut() {
+                let base = ctx.base.stations.get(si).copied().unwrap_or_default();
+                let d = if st.on_flap {
+                    [u.delta[0], u.delta[1]]
+                } else {
+                    [0.0; 2]
+                };
+                let h = crate::rfa::generalized_motions(
+                    w_n,
+                    motion.alpha_dot,
+                    uu,
+                    d,
+                    self.a,
+                    self.b,
+                    self.aero.cf,
+                );
+                let (next, rl) = ctx
+                    .model
+                    .station(&base, ctx.base.t, u.t, uu, h, ctx.tip_mach);
+                if let Some(nb) = ctx.next.as_mut() {
+                    if nb.stations.len() <= si {
+                        nb.stations.resize(si + 1, Default::default());
+                    }
+                    nb.stations[si] = next;
+                    nb.t = u.t;
+                }
+                let mut f = w_sec * (self.aero.drag_factor() * w_sec.norm());
+                if uu > 0.0 {
+                    let lift_dir = (n_hat * uu + t_hat * w_n) / (uu * uu + w_n * w_n).sqrt();
+                    f += lift_dir * rl.lift;
+                }
+                f_aero += f * st.w;
+                m_aero += rho.cross(&f) * st.w + a3 * (rl.moment * st.w);
+                if st.on_flap {
+                    hinge_rfa += rl.hinge * st.w;
+                }
+                tip_lift = rl.lift;
+                continue;
+            }
             let l = self.aero.loads(&motion);
             let mut f = w_sec * (self.aero.drag_factor() * w_sec.norm());
             if !l.reverse {
@@ -450,7 +497,7 @@ impl RigidBlade {
                 m_full += rj.cross(&fj);
             }
             let alpha_ddot = a3.dot(&(alpha_bias + aq));
-            let mut hinge_aero = 0.0;
+            let mut hinge_aero = hinge_rfa;
             for (motion, qv, w, rho, n_hat, n_rot) in &hinge_terms {
                 let a_ea = a_h + (al_abs + aq).cross(rho) + w_abs.cross(&w_abs.cross(rho));
                 // Theodorsen's h_ddot: d(w_n)/dt - U alpha_dot, with d(w_n)/dt from the

@@ -49,6 +49,9 @@ impl Default for ElasticData {
 pub enum AeroModel {
     /// Theodorsen's theory with C(k) = 1, noncirculatory terms kept (paper section 3.2).
     Quasisteady,
+    /// Unsteady compressible airfoil/flap aerodynamics by the RFA state space (section
+    /// 4.2, eqs. 7-10).
+    Rfa,
 }
 
 /// Inflow model.
@@ -198,6 +201,8 @@ pub struct RfaSettings {
     pub k_max: f64,
     /// Highest harmonic per rev the fit must hold at every Mach number.
     pub max_harmonic: f64,
+    /// Tip Mach number Omega R / a (from the scaling block).
+    pub tip_mach: f64,
 }
 
 impl Default for RfaSettings {
@@ -205,9 +210,11 @@ impl Default for RfaSettings {
         RfaSettings {
             lags: 4,
             panels: 30,
-            machs: vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8],
+            machs: vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9],
             k_max: 2.0,
             max_harmonic: 10.0,
+            // Bo105: 44.4 rad/s x 4.91 m / 340.3 m/s (the scaling block's defaults).
+            tip_mach: 44.4 * 4.91 / 340.3,
         }
     }
 }

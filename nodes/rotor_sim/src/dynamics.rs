@@ -43,11 +43,12 @@ impl Blade {
         }
     }
 
-    /// State derivative into `dx`, and the outputs if asked.
+    /// State derivative into `dx`, and the outputs if asked; `aero` for the RFA.
     pub fn derivatives(
         &self,
         x: &[f64],
         u: &BladeInput,
+        aero: Option<crate::rfa::AeroCtx>,
         out: Option<&mut BladeOutput>,
         dx: &mut [f64],
     ) {
@@ -55,9 +56,9 @@ impl Blade {
             Blade::Rigid(b) => {
                 let mut xs = [0.0; 6];
                 xs.copy_from_slice(&x[..6]);
-                dx[..6].copy_from_slice(&b.derivatives(&xs, u, out));
+                dx[..6].copy_from_slice(&b.derivatives(&xs, u, aero, out));
             }
-            Blade::Elastic(e) => e.derivatives(x, u, out, dx),
+            Blade::Elastic(e) => e.derivatives(x, u, aero, out, dx),
         }
     }
 

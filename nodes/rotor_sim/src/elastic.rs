@@ -351,10 +351,13 @@ impl ElasticBlade {
 
     /// State derivative and, if asked, the outputs at this instant (Kane's equations
     /// M(q) q_ddot = Q_inertial bias + Q_aero - dU/dq - C q_dot).
+    ///
+    /// With `aero`, the slices use the RFA state space (eq. 10) as in the rigid blade.
     pub fn derivatives(
         &self,
         x: &[f64],
         u: &BladeInput,
+        mut aero: Option<crate::rfa::AeroCtx>,
         out: Option<&mut BladeOutput>,
         dx: &mut [f64],
     ) {
@@ -392,6 +395,7 @@ impl ElasticBlade {
             (Vector3<f64>, f64),
         )> = Vec::new();
         let mut tip_lift = 0.0;
+        let mut hinge_rfa = 0.0;
 
         let (sp, cp) = u.psi.sin_cos();
         let vf = u.free_stream;
@@ -603,6 +607,51 @@ impl ElasticBlade {
                 n_rotation: n_dot.dot(&(v_air - v_mid)),
                 delta: if sl.on_flap { u.delta } else { [0.0; 3] },
             };
+            if let Some(ctx) = aero.as_mut() {
+                let base = ctx.base.stations.get(si).copied().unwrap_or_default();
+                let d = if sl.on_flap {
+                    [u.delta[0], u.delta[1]]
+                } else {
+                    [0.0; 2]
+                };
+                let h = crate::rfa::generalized_motions(
+                    w_n,
+                    motion.alpha_dot,
+                    uu,
+                    d,
+                    self.a,
+                    self.b,
+                    self.aero.cf,
+                );
+                let (next, rl) = ctx
+                    .model
+                    .station(&base, ctx.base.t, u.t, uu, h, ctx.tip_mach);
+                if let Some(nb) = ctx.next.as_mut() {
+                    if nb.stations.len() <= si {
+                        nb.stations.resize(si + 1, Default::default());
+                    }
+                    nb.stations[si] = next;
+                    nb.t = u.t;
+                }
+                let mut f = w_sec * (self.aero.drag_factor() * w_sec.norm());
+                if uu > 0.0 {
+                    let lift_dir = (n_hat * uu + t_hat * w_n) / (uu * uu + w_n * w_n).sqrt();
+                    f += lift_dir * rl.lift;
+                }
+                let mom = a3 * rl.moment;
+                for k in 0..n {
+                    qf[k] += sl.w * (f.dot(&jv[k]) + mom.dot(&gv[k]));
+                }
+                if want {
+                    f_root += f * sl.w;
+                    m_root += (p.cross(&f) + mom) * sl.w;
+                    if sl.on_flap {
+                        hinge_rfa += rl.hinge * sl.w;
+                    }
+                }
+                tip_lift = rl.lift;
+                continue;
+            }
             let l = self.aero.loads(&motion);
             let mut f = w_sec * (self.aero.drag_factor() * w_sec.norm());
             let mut f_mid = Vector3::zeros();
@@ -712,7 +761,7 @@ impl ElasticBlade {
                 moment += m_lin[l] * qdd[l];
                 hinge_inertial += hinge_inertial_lin[l] * qdd[l];
             }
-            let mut hinge_aero = 0.0;
+            let mut hinge_aero = hinge_rfa;
             for (motion, qv, w, n_hat, n_rot, a_pb, jc, gc, a3) in &hinge_terms {
                 let mut a_ea = *a_pb;
                 let mut alpha = Vector3::zeros();
@@ -746,6 +795,7 @@ mod tests {
             theta: [theta0, 0.0, 0.0],
             delta: [0.0; 3],
             free_stream: Vector3::zeros(),
+            t: 0.0,
             inflow: [0.0; 3],
         }
     }
@@ -771,8 +821,8 @@ mod tests {
             xp[c] += h;
             xm[c] -= h;
             let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
-            b.derivatives(&xp, u, None, &mut fp);
-            b.derivatives(&xm, u, None, &mut fm);
+            b.derivatives(&xp, u, None, None, &mut fp);
+            b.derivatives(&xm, u, None, None, &mut fm);
             for r in 0..n {
                 j[(r, c)] = (fp[r] - fm[r]) / (2.0 * h);
             }
@@ -870,7 +920,13 @@ mod tests {
         let n = b.dofs();
         let mut dx = vec![0.0; 2 * n];
         let mut o = BladeOutput::default();
-        b.derivatives(&vec![0.0; 2 * n], &vacuum_input(0.0), Some(&mut o), &mut dx);
+        b.derivatives(
+            &vec![0.0; 2 * n],
+            &vacuum_input(0.0),
+            None,
+            Some(&mut o),
+            &mut dx,
+        );
         assert!(dx.iter().all(|v| v.abs() < 1e-12), "{dx:?}");
         assert!((o.root_force.x - 0.5).abs() < 1e-9, "{:?}", o.root_force);
         assert!(o.root_force.y.abs() < 1e-12 && o.root_force.z.abs() < 1e-12);

@@ -100,11 +100,12 @@ pub fn declarations() -> Vec<ParamDecl> {
                 acf_common::ParamValue::DoubleArray(a) if a.iter().all(|x| (0.0..=1.0).contains(x)) => Ok(()),
                 _ => Err("each damping ratio must be between 0 and 1".into()),
             }),
-        ParamDecl::string("aero.model", "quasisteady", "aerodynamic model").one_of(&["quasisteady"]),
+        ParamDecl::string("aero.model", "quasisteady", "aerodynamic model: quasisteady (Theodorsen, C(k) = 1) or rfa (unsteady compressible, eqs. 7-10)")
+            .one_of(&["quasisteady", "rfa"]),
         ParamDecl::integer("aero.rfa.lags", 4, "RFA: lag terms n_L of eq. 8 (Roger's approximation)").int_range(1, 8),
         ParamDecl::integer("aero.rfa.panels", 30, "RFA: doublet-lattice panels on the chord (Richardson with twice as many)")
             .int_range(10, 400),
-        ParamDecl::double_array("aero.rfa.machs", &[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8], "RFA: Mach numbers of the fit (the matrices interpolate between them)")
+        ParamDecl::double_array("aero.rfa.machs", &[0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9], "RFA: Mach numbers of the fit (the matrices interpolate between them)")
             .array_len(2, 20)
             .check("increasing, in [0, 0.9]", |v| match v {
                 acf_common::ParamValue::DoubleArray(a)
@@ -254,7 +255,11 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
     };
     el.per_blade_stiffness = p.f64_array("blade.per_blade.stiffness_scale")?.to_vec();
     el.per_blade_mass = p.f64_array("blade.per_blade.mass_scale")?.to_vec();
-    c.aero_model = AeroModel::Quasisteady;
+    c.aero_model = if p.str("aero.model")? == "rfa" {
+        AeroModel::Rfa
+    } else {
+        AeroModel::Quasisteady
+    };
     c.inflow_model = if p.str("inflow.model")? == "linear" {
         InflowModel::Linear
     } else {
@@ -349,6 +354,8 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
         machs: p.f64_array("aero.rfa.machs")?.to_vec(),
         k_max: p.f64("aero.rfa.k_max")?,
         max_harmonic: p.f64("aero.rfa.max_harmonic")?,
+        // Set from the scaling block below.
+        tip_mach: 0.0,
     };
     c.sensors.hub_noise = p.f64("measurement.hub_noise")?;
     c.sensors.seed = p.i64("measurement.seed")?.max(0) as u64;
@@ -388,6 +395,7 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
         air_density_kg_m3: rho,
         speed_of_sound_m_s: p.f64("scaling.speed_of_sound_m_s")?,
     };
+    c.rfa.tip_mach = scaling.tip_mach();
     let run = RunSettings {
         max_revolutions: p.i64("run.max_revolutions")?.max(1) as u64,
         open_loop_flap: FlapHarmonics {

@@ -31,12 +31,14 @@ pub struct Table {
 /// The reduced frequencies a rotor section meets at Mach number M: harmonics up to
 /// n_max per rev give k = n Omega b / U = n (b/R) M_tip / M, so the fitted range at M is
 /// k <= min(k_max, n_max (b/R) M_tip / M). High Mach numbers occur only near the
-/// advancing tip, where the reduced frequencies are small.
+/// advancing tip, where the reduced frequencies are small. The range is never narrower
+/// than k <= 0.2 (or k_max), so that Mach numbers the rotor never reaches still get a
+/// well-posed fit.
 pub fn fitted_range(mach: f64, k_max: f64, n_max: f64, b_over_r: f64, tip_mach: f64) -> f64 {
     if mach <= 0.0 {
         return k_max;
     }
-    k_max.min(n_max * b_over_r * tip_mach / mach)
+    k_max.min((n_max * b_over_r * tip_mach / mach).max(0.2))
 }
 
 impl Table {
@@ -458,6 +460,128 @@ impl SectionModel {
             moment: 2.0 * self.rho * self.b * self.b * f[1],
             hinge: 2.0 * self.rho * self.b * self.b * f[2],
         }
+    }
+}
+
+/// Most lag terms (so that a section's states fit in a fixed array).
+pub const MAX_LAGS: usize = 8;
+
+/// One section's aerodynamic state at a time: the lag states, the motions and the
+/// chordwise speed there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StationAero {
+    /// Lag states x_n (4 per lag), the first 4 n_L used.
+    pub x: [f64; 4 * MAX_LAGS],
+    /// Generalized motions h.
+    pub h: [f64; 4],
+    /// Chordwise speed U.
+    pub u: f64,
+    /// Holds a state (false before the first evaluation).
+    pub primed: bool,
+}
+
+impl Default for StationAero {
+    fn default() -> Self {
+        StationAero {
+            x: [0.0; 4 * MAX_LAGS],
+            h: [0.0; 4],
+            u: 0.0,
+            primed: false,
+        }
+    }
+}
+
+/// The aerodynamic states of one blade's stations at time `t`: the base from which
+/// every derivative evaluation of the next step propagates.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AeroBase {
+    /// Time (psi of blade 0) of the states.
+    pub t: f64,
+    /// Per station.
+    pub stations: Vec<StationAero>,
+}
+
+/// What a blade's derivative needs to use the RFA: the model, the base states, and,
+/// at a step's first evaluation, where to write the states at that time.
+pub struct AeroCtx<'a> {
+    /// The section model.
+    pub model: &'a SectionModel,
+    /// Tip Mach number Omega R / a.
+    pub tip_mach: f64,
+    /// States at the base time.
+    pub base: &'a AeroBase,
+    /// Where to put the states at this evaluation's time (the next base), if asked.
+    pub next: Option<&'a mut AeroBase>,
+}
+
+impl SectionModel {
+    /// The model of a configuration: doublet-lattice data for its flap hinge and elastic
+    /// axis, fitted over the rotor's range (`aero.rfa.*`, tip Mach from the scaling).
+    pub fn of_config(cfg: &crate::config::RotorConfig) -> Result<SectionModel, String> {
+        let s = &cfg.rfa;
+        if s.lags > MAX_LAGS {
+            return Err(format!("aero.rfa.lags = {}: at most {MAX_LAGS}", s.lags));
+        }
+        let b = 0.5 * cfg.rotor.chord;
+        let (k_max, n_max, tip) = (s.k_max, s.max_harmonic, s.tip_mach);
+        let limit = move |m: f64| fitted_range(m, k_max, n_max, b, tip);
+        let mut ks = vec![
+            0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.7, 1.0, 1.3, 1.6, 2.0,
+        ];
+        ks.retain(|k| *k <= k_max);
+        let table = Table::compute(
+            cfg.flap_hinge(),
+            cfg.elastic_axis(),
+            &s.machs,
+            &ks,
+            s.panels,
+            &limit,
+        )?;
+        Ok(SectionModel {
+            rfa: fit(&table, s.lags)?,
+            b,
+            rho: cfg.air_density(),
+        })
+    }
+
+    /// Propagate a station's base state (at `t_base`) to time `t` with the motions `h`
+    /// and speed `u` now (h' constant in between), and the loads there. The motion
+    /// rate in C1 h' is that backward difference: it lags by half the interval, which
+    /// for the apparent mass of the air (about 1% of the blade's) keeps the explicit
+    /// coupling stable.
+    pub fn station(
+        &self,
+        base: &StationAero,
+        t_base: f64,
+        t: f64,
+        u: f64,
+        h: [f64; 4],
+        tip_mach: f64,
+    ) -> (StationAero, RfaLoads) {
+        let n = self.states();
+        let mut next = StationAero {
+            h,
+            u,
+            primed: true,
+            ..*base
+        };
+        let dt = t - t_base;
+        let h_dot = if base.primed && dt > 1e-12 {
+            self.step(&mut next.x[..n], base.u, u, base.h, h, dt);
+            [
+                (h[0] - base.h[0]) / dt,
+                (h[1] - base.h[1]) / dt,
+                (h[2] - base.h[2]) / dt,
+                (h[3] - base.h[3]) / dt,
+            ]
+        } else {
+            if !base.primed {
+                next.x = [0.0; 4 * MAX_LAGS];
+            }
+            [0.0; 4]
+        };
+        let loads = self.loads(&next.x[..n], u, u.abs() * tip_mach, h, h_dot);
+        (next, loads)
     }
 }
 

@@ -19,9 +19,11 @@ use crate::config::{InflowModel, RotorConfig};
 use crate::dynamics::Blade;
 use crate::flap::{FlapHarmonics, FlapSchedule};
 use crate::inflow::{drees, glauert, InflowState};
+use crate::rfa::{AeroBase, AeroCtx, SectionModel};
 use crate::trim::{Helicopter, TrimVars, TRIM_NAMES};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// Periodicity and inflow tolerance of the settled responses the trim Jacobian is
 /// differenced on. The finite-difference step moves the loads by about 1e-3 of their
@@ -113,6 +115,10 @@ pub struct RevolutionResult {
 #[derive(Clone, Debug)]
 pub struct Rotor {
     cfg: RotorConfig,
+    /// The RFA section model (aero.model: rfa), shared by all sections.
+    rfa: Option<Arc<SectionModel>>,
+    /// Aerodynamic states of each blade's sections at the last step (RFA only).
+    aero: Vec<AeroBase>,
     blades: Vec<Blade>,
     heli: Helicopter,
     revolution: u64,
@@ -151,10 +157,16 @@ impl Rotor {
             .map(|b| Blade::new(&cfg, b))
             .collect::<Result<Vec<_>, _>>()?;
         let heli = Helicopter::new(&cfg);
+        let rfa = match cfg.aero_model {
+            crate::config::AeroModel::Rfa => Some(Arc::new(SectionModel::of_config(&cfg)?)),
+            crate::config::AeroModel::Quasisteady => None,
+        };
         let trim = cfg.trim.initial.unwrap_or_else(|| heli.initial_guess(&cfg));
         let mut rotor = Rotor {
             states: blades.iter().map(|b| vec![0.0; b.states()]).collect(),
             blades,
+            rfa,
+            aero: vec![AeroBase::default(); nb],
             heli,
             revolution: 0,
             trim,
@@ -268,11 +280,15 @@ impl Rotor {
             ],
             delta: self.flap.eval(t, psi),
             free_stream,
+            t,
             inflow: [self.inflow.lambda_i, self.inflow.kx, self.inflow.ky],
         }
     }
 
-    /// One RK4 step of one blade from time t; the output at t if asked.
+    /// One RK4 step of one blade from time t; the output at t if asked. With the RFA,
+    /// `aero` holds the blade's aerodynamic states at the previous step's start; the
+    /// first evaluation (at t) propagates them to t, the later stages from there, and
+    /// `aero` is left holding the states at t.
     fn step_blade(
         &self,
         blade: usize,
@@ -280,6 +296,7 @@ impl Rotor {
         x: &[f64],
         v: Vector3<f64>,
         out: Option<&mut BladeOutput>,
+        aero: Option<&mut AeroBase>,
     ) -> Vec<f64> {
         let h = self.dt();
         let dyn_ = &self.blades[blade];
@@ -289,16 +306,43 @@ impl Rotor {
         };
         let (mut k1, mut k2, mut k3, mut k4) =
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        dyn_.derivatives(x, &self.blade_input(t, blade, v), out, &mut k1);
+        let tip = self.cfg.rfa.tip_mach;
         let mid = self.blade_input(t + 0.5 * h, blade, v);
-        dyn_.derivatives(&add(x, &k1, 0.5 * h), &mid, None, &mut k2);
-        dyn_.derivatives(&add(x, &k2, 0.5 * h), &mid, None, &mut k3);
-        dyn_.derivatives(
-            &add(x, &k3, h),
-            &self.blade_input(t + h, blade, v),
-            None,
-            &mut k4,
-        );
+        let end = self.blade_input(t + h, blade, v);
+        match (self.rfa.as_deref(), aero) {
+            (Some(model), Some(base)) => {
+                let mut next = base.clone();
+                dyn_.derivatives(
+                    x,
+                    &self.blade_input(t, blade, v),
+                    Some(AeroCtx {
+                        model,
+                        tip_mach: tip,
+                        base,
+                        next: Some(&mut next),
+                    }),
+                    out,
+                    &mut k1,
+                );
+                *base = next;
+                let base: &AeroBase = base;
+                let ctx = || AeroCtx {
+                    model,
+                    tip_mach: tip,
+                    base,
+                    next: None,
+                };
+                dyn_.derivatives(&add(x, &k1, 0.5 * h), &mid, Some(ctx()), None, &mut k2);
+                dyn_.derivatives(&add(x, &k2, 0.5 * h), &mid, Some(ctx()), None, &mut k3);
+                dyn_.derivatives(&add(x, &k3, h), &end, Some(ctx()), None, &mut k4);
+            }
+            _ => {
+                dyn_.derivatives(x, &self.blade_input(t, blade, v), None, out, &mut k1);
+                dyn_.derivatives(&add(x, &k1, 0.5 * h), &mid, None, None, &mut k2);
+                dyn_.derivatives(&add(x, &k2, 0.5 * h), &mid, None, None, &mut k3);
+                dyn_.derivatives(&add(x, &k3, h), &end, None, None, &mut k4);
+            }
+        }
         (0..n)
             .map(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
             .collect()
@@ -310,24 +354,32 @@ impl Rotor {
     }
 
     /// Integrate one blade over revolution `rev` from x0, without outputs.
-    fn integrate_blade(&self, blade: usize, rev: u64, x0: &[f64]) -> Vec<f64> {
+    fn integrate_blade(&self, blade: usize, rev: u64, x0: &[f64], aero0: &AeroBase) -> Vec<f64> {
         let v = self.heli.free_stream(&self.trim);
         let mut x = x0.to_vec();
+        let mut aero = aero0.clone();
         for j in 0..self.cfg.solver.steps_per_rev {
-            x = self.step_blade(blade, self.time(rev, j), &x, v, None);
+            x = self.step_blade(blade, self.time(rev, j), &x, v, None, Some(&mut aero));
         }
         x
     }
 
     /// Monodromy matrix of one blade over revolution `rev` by forward differences.
-    fn monodromy_of(&self, blade: usize, rev: u64, x0: &[f64], x_end: &[f64]) -> DMatrix<f64> {
+    fn monodromy_of(
+        &self,
+        blade: usize,
+        rev: u64,
+        x0: &[f64],
+        x_end: &[f64],
+        aero0: &AeroBase,
+    ) -> DMatrix<f64> {
         let n = x0.len();
         let mut m = DMatrix::zeros(n, n);
         for i in 0..n {
             let h = 1e-6 * (1.0 + x0[i].abs());
             let mut xp = x0.to_vec();
             xp[i] += h;
-            let xe = self.integrate_blade(blade, rev, &xp);
+            let xe = self.integrate_blade(blade, rev, &xp, aero0);
             for r in 0..n {
                 m[(r, i)] = (xe[r] - x_end[r]) / h;
             }
@@ -356,6 +408,8 @@ impl Rotor {
         };
         let v = self.heli.free_stream(&self.trim);
         let x_start = self.states.clone();
+        let aero_start = self.aero.clone();
+        let mut aero = self.aero.clone();
         let mut res = RevolutionResult {
             revolution: k,
             steps: n,
@@ -378,7 +432,7 @@ impl Rotor {
             for (b, x) in states.iter_mut().enumerate() {
                 let mut o = BladeOutput::default();
                 let input = self.blade_input(t, b, v);
-                let next = self.step_blade(b, t, x, v, Some(&mut o));
+                let next = self.step_blade(b, t, x, v, Some(&mut o), Some(&mut aero[b]));
                 if let Some(bad) = next.iter().position(|s| !s.is_finite() || s.abs() > 10.0) {
                     let names = self.blades[b].state_names();
                     return Err(SimError::Diverged {
@@ -452,7 +506,8 @@ impl Rotor {
                     self.monodromy[b] = None;
                 }
                 if self.monodromy[b].is_none() {
-                    self.monodromy[b] = Some(self.monodromy_of(b, k, &x_start[b], &states[b]));
+                    self.monodromy[b] =
+                        Some(self.monodromy_of(b, k, &x_start[b], &states[b], &aero_start[b]));
                 }
                 let ns = states[b].len();
                 let m = self.monodromy[b]
@@ -471,6 +526,7 @@ impl Rotor {
         res.trim_residuals = r;
         res.trim_converged = r.iter().all(|x| x.abs() < self.cfg.trim.tolerance);
         self.states = next_states;
+        self.aero = aero;
         self.revolution += 1;
         if self.trim_enabled && !res.trim_converged {
             if self.trim_jacobian.is_none() {

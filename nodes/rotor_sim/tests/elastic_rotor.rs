@@ -76,3 +76,38 @@ fn measurement_noise_on_the_hub_loads() {
     assert_eq!(noisy.hub, again.hub, "same seed, same noise");
     assert_eq!(exact.mean_hub, noisy.mean_hub);
 }
+
+/// Hover is steady flow for every section (k = 0), where the RFA's C0 is the steady
+/// doublet-lattice data: with the tip Mach number near zero it is thin-airfoil theory
+/// (lift slope 2 pi), so the RFA and quasisteady rotors give the same thrust; at the
+/// Bo105 tip Mach number (0.64) compressibility raises the lift (Prandtl-Glauert,
+/// 1/sqrt(1 - (r M_tip)^2), about 10-15% at the outboard sections that carry the
+/// thrust), so the RFA thrust is higher.
+#[test]
+fn rfa_hover_thrust() {
+    let thrust = |aero: rotor_sim::config::AeroModel, tip_mach: f64| {
+        let mut cfg = RotorConfig {
+            aero_model: aero,
+            ..Default::default()
+        };
+        cfg.flight.advance_ratio = 0.0;
+        cfg.trim.held = true;
+        cfg.trim.initial = Some([0.0, 0.14, 0.0, 0.0, 0.0, 0.0]);
+        cfg.rfa.tip_mach = tip_mach;
+        cfg.rfa.machs = vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7];
+        let mut r = Rotor::new(cfg).unwrap();
+        r.settle(1e-9, 60).unwrap().mean_hub[2]
+    };
+    use rotor_sim::config::AeroModel::{Quasisteady, Rfa};
+    let qs = thrust(Quasisteady, 0.0);
+    let low = thrust(Rfa, 0.01);
+    let bo105 = thrust(Rfa, 0.64);
+    assert!(
+        (low - qs).abs() < 0.005 * qs,
+        "QS {qs:e}, RFA at M_tip 0.01 {low:e}"
+    );
+    assert!(
+        bo105 > 1.05 * qs && bo105 < 1.25 * qs,
+        "QS {qs:e}, RFA at M_tip 0.64 {bo105:e}"
+    );
+}
