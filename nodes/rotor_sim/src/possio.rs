@@ -690,6 +690,24 @@ mod tests {
             // Quarter-chord moment of a flat plate at angle: zero.
             assert!(q[1][0].norm() < 0.02, "M {m}: Cm_c/4 {}", q[1][0]);
         }
+        // Incompressible steady flap moment and hinge moment (thin-airfoil theory in
+        // NACA Report 496's T-functions, C(k) = 1, k = 0): about the quarter chord
+        // Cm = -(T4 + T10)/2 per unit delta; about the hinge
+        // Ch = -(T5 - T4 T10 + T12 T10)/(2 pi).
+        let t = crate::theodorsen::TFunctions::new(0.5, -0.5).t;
+        let q = lat.oscillatory(1e-6, 0.0).unwrap();
+        let cm = -(t[3] + t[9]) / 2.0;
+        let ch = -(t[4] - t[3] * t[9] + t[11] * t[9]) / (2.0 * PI);
+        assert!(
+            (q[1][2].re - cm).abs() < 0.02 * cm.abs(),
+            "Cm(D0) {} vs {cm}",
+            q[1][2]
+        );
+        assert!(
+            (q[2][2].re - ch).abs() < 0.03 * ch.abs(),
+            "Ch(D0) {} vs {ch}",
+            q[2][2]
+        );
     }
 
     /// Panel convergence: Cl(W0) and Cl(D0) at k = 1, M = 0.5 settle as the lattice is
