@@ -25,3 +25,4 @@ pub mod scaling;
 pub mod structure;
 pub mod theodorsen;
 pub mod trim;
+pub mod vortex;
