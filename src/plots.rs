@@ -12,14 +12,16 @@ type PlotResult = Result<(), Box<dyn std::error::Error>>;
 /// Hub-load names in z order.
 pub const LOADS: [&str; 6] = ["FHX", "FHY", "FHZ", "MHX", "MHY", "MHZ"];
 
-/// Line colours.
-pub const COLORS: [RGBColor; 6] = [
+/// Line colours: eight, so that a fan plot's seven modes stay apart.
+pub const COLORS: [RGBColor; 8] = [
     RGBColor(200, 80, 60),
     RGBColor(50, 110, 190),
     RGBColor(60, 160, 80),
     RGBColor(150, 90, 180),
     RGBColor(220, 150, 40),
     RGBColor(90, 90, 90),
+    RGBColor(30, 170, 190),
+    RGBColor(190, 60, 140),
 ];
 
 /// One line of a chart. A series labelled "n/rev" is a reference ray (fan plots):

@@ -300,7 +300,32 @@ impl Rfa {
     /// scaling makes beta C nearly linear in M where C itself steepens towards M = 0.8
     /// (interpolating C directly gave 3.5% error at M = 0.75, beta C 1% or less).
     pub fn coefficients_at(&self, mach: f64) -> Vec<[[f64; 4]; 3]> {
+        let (i, wa, wb) = self.weights(mach);
+        match i {
+            None => self.coeffs[0].clone(),
+            Some(i) => self.coeffs[i]
+                .iter()
+                .zip(&self.coeffs[i + 1])
+                .map(|(a, b)| {
+                    let mut c = [[0.0; 4]; 3];
+                    for r in 0..3 {
+                        for s in 0..4 {
+                            c[r][s] = wa * a[r][s] + wb * b[r][s];
+                        }
+                    }
+                    c
+                })
+                .collect(),
+        }
+    }
+
+    /// C(M) = wa C_i + wb C_{i+1}: the bracketing fitted Mach numbers (None if only
+    /// one) and the weights of `coefficients_at`.
+    fn weights(&self, mach: f64) -> (Option<usize>, f64, f64) {
         let m = &self.machs;
+        if m.len() == 1 {
+            return (None, 1.0, 0.0);
+        }
         let (i, t) = if mach <= m[0] {
             (0, 0.0)
         } else if mach >= m[m.len() - 1] {
@@ -309,25 +334,18 @@ impl Rfa {
             let i = m.windows(2).position(|w| mach <= w[1]).unwrap_or(0);
             (i, (mach - m[i]) / (m[i + 1] - m[i]))
         };
-        if m.len() == 1 {
-            return self.coeffs[0].clone();
-        }
         let beta = |x: f64| (1.0 - x * x).sqrt();
         let (ba, bb) = (beta(m[i]), beta(m[i + 1]));
         let b_at = beta(mach.clamp(m[0], m[m.len() - 1]));
-        self.coeffs[i]
-            .iter()
-            .zip(&self.coeffs[i + 1])
-            .map(|(a, b)| {
-                let mut c = [[0.0; 4]; 3];
-                for r in 0..3 {
-                    for s in 0..4 {
-                        c[r][s] = (ba * a[r][s] + t * (bb * b[r][s] - ba * a[r][s])) / b_at;
-                    }
-                }
-                c
-            })
-            .collect()
+        (Some(i), (1.0 - t) * ba / b_at, t * bb / b_at)
+    }
+
+    /// Coefficient j (C_j), load r, motion s at the weights of `weights`.
+    fn coeff(&self, w: (Option<usize>, f64, f64), j: usize, r: usize, s: usize) -> f64 {
+        match w.0 {
+            None => self.coeffs[0][j][r][s],
+            Some(i) => w.1 * self.coeffs[i][j][r][s] + w.2 * self.coeffs[i + 1][j][r][s],
+        }
     }
 
     /// Q~(ik) at Mach number `mach`.
@@ -441,16 +459,17 @@ impl SectionModel {
         if u <= 0.0 {
             return RfaLoads::default();
         }
-        let c = self.rfa.coefficients_at(mach);
+        // Weights, not interpolated matrices: this runs per section and evaluation.
+        let w = self.rfa.weights(mach);
         let mut f = [0.0; 3];
         for (r, fr) in f.iter_mut().enumerate() {
             let mut steady = 0.0;
             let mut rate = 0.0;
             for j in 0..4 {
-                steady += c[0][r][j] * h[j];
-                rate += c[1][r][j] * h_dot[j];
+                steady += self.rfa.coeff(w, 0, r, j) * h[j];
+                rate += self.rfa.coeff(w, 1, r, j) * h_dot[j];
                 for n in 0..self.rfa.poles.len() {
-                    steady += c[n + 2][r][j] * x[4 * n + j];
+                    steady += self.rfa.coeff(w, n + 2, r, j) * x[4 * n + j];
                 }
             }
             *fr = u * steady + self.b * rate;
