@@ -555,8 +555,12 @@ def wait_status_weight(R: Results, peer: Peer, t_set: float, new: float, proc_al
 def phase_acf_run(R: Results, node, tmp: pathlib.Path, doc: dict, show: dict):
     out = tmp / "run"
     out.mkdir()
+    # Paced at real time (about 22 s for the case) so that the run outlasts the checks
+    # however fast the machine integrates: unpaced it can end in a few seconds, and the
+    # graph then holds dead participants without names.
     run = Proc("acf_run", [str(BIN / "acf"), "run", str(PARAMS), "--out-dir", str(out), "--quiet",
-                           "-p", "rotor_sim:lockstep.timeout_s:=30.0"], tmp)
+                           "-p", "rotor_sim:lockstep.timeout_s:=30.0",
+                           "-p", "rotor_sim:run.realtime:=true"], tmp)
     peer = Peer(node, "/")
     peer.subscribe_all()
     try:
@@ -567,7 +571,7 @@ def phase_acf_run(R: Results, node, tmp: pathlib.Path, doc: dict, show: dict):
             return
         live = check_live_set(R, peer, "/", doc)
         check_graph(R, peer, "/", True, 10.0)
-        overrides = {"rotor_sim": {"lockstep.timeout_s": 30.0},
+        overrides = {"rotor_sim": {"lockstep.timeout_s": 30.0, "run.realtime": True},
                      "acf_controller": {"weights.u": live[1]} if live else {}}
         for n in NODES:
             check_params(R, peer, doc, "/", n, overrides.get(n, {}), show)
@@ -600,7 +604,7 @@ def phase_rig2(R: Results, node, tmp: pathlib.Path, doc: dict):
     procs = []
     try:
         for n in ["hub_analyzer", "acf_controller", "rotor_sim"]:
-            extra = ["-p", "lockstep.timeout_s:=30.0"] if n == "rotor_sim" else []
+            extra = ["-p", "lockstep.timeout_s:=30.0", "-p", "run.realtime:=true"] if n == "rotor_sim" else []
             procs.append(Proc(f"rig2_{n}", node_cmd(n, "--params-file", str(rig_file), *extra,
                                                      "-r", f"__ns:={ns}"), tmp))
         peer = Peer(node, ns)
