@@ -283,6 +283,35 @@ fn run(
     }
 }
 
+/// A table (and the plot files) or the JSON of a command that writes plots; exit 1
+/// with the error named after `cmd`.
+fn print_table_or_json(
+    cmd: &str,
+    result: Result<(String, serde_json::Value, Vec<PathBuf>), String>,
+    json: bool,
+) -> ExitCode {
+    match result {
+        Ok((table, value, files)) => {
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&value).unwrap_or_default()
+                );
+            } else {
+                print!("{table}");
+                for f in files {
+                    println!("plot: {}", f.display());
+                }
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("{cmd}: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.cmd {
@@ -328,26 +357,7 @@ fn main() -> ExitCode {
             Ok(case) => {
                 let out = out
                     .unwrap_or_else(|| PathBuf::from("bags").join(format!("{}-modes", case.name)));
-                match acf::modes::run(&case, &out) {
-                    Ok((table, value, files)) => {
-                        if json {
-                            println!(
-                                "{}",
-                                serde_json::to_string_pretty(&value).unwrap_or_default()
-                            );
-                        } else {
-                            print!("{table}");
-                            for f in files {
-                                println!("plot: {}", f.display());
-                            }
-                        }
-                        ExitCode::SUCCESS
-                    }
-                    Err(e) => {
-                        eprintln!("acf modes: {e}");
-                        ExitCode::from(1)
-                    }
-                }
+                print_table_or_json("acf modes", acf::modes::run(&case, &out), json)
             }
             Err(e) => {
                 eprintln!("{e}");
@@ -364,26 +374,7 @@ fn main() -> ExitCode {
             Ok(case) => {
                 let out = out
                     .unwrap_or_else(|| PathBuf::from("bags").join(format!("{}-aero", case.name)));
-                match acf::aero::run(&case, mach, &motion, &out) {
-                    Ok((table, value, files)) => {
-                        if json {
-                            println!(
-                                "{}",
-                                serde_json::to_string_pretty(&value).unwrap_or_default()
-                            );
-                        } else {
-                            print!("{table}");
-                            for f in files {
-                                println!("plot: {}", f.display());
-                            }
-                        }
-                        ExitCode::SUCCESS
-                    }
-                    Err(e) => {
-                        eprintln!("acf aero: {e}");
-                        ExitCode::from(1)
-                    }
-                }
+                print_table_or_json("acf aero", acf::aero::run(&case, mach, &motion, &out), json)
             }
             Err(e) => {
                 eprintln!("{e}");

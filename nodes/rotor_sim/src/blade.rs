@@ -398,31 +398,7 @@ impl RigidBlade {
                 delta: if st.on_flap { u.delta } else { [0.0; 3] },
             };
             if let Some(ctx) = aero.as_mut() {
-                let base = ctx.base.stations.get(si).copied().unwrap_or_default();
-                let d = if st.on_flap {
-                    [u.delta[0], u.delta[1]]
-                } else {
-                    [0.0; 2]
-                };
-                let h = crate::rfa::generalized_motions(
-                    w_n,
-                    motion.alpha_dot,
-                    uu,
-                    d,
-                    self.a,
-                    self.b,
-                    self.aero.cf,
-                );
-                let (next, rl) = ctx
-                    .model
-                    .station(&base, ctx.base.t, u.t, uu, h, ctx.tip_mach);
-                if let Some(nb) = ctx.next.as_mut() {
-                    if nb.stations.len() <= si {
-                        nb.stations.resize(si + 1, Default::default());
-                    }
-                    nb.stations[si] = next;
-                    nb.t = u.t;
-                }
+                let rl = ctx.section(si, u.t, &motion, self.a, self.b, self.aero.cf);
                 let mut f = w_sec * (self.aero.drag_factor() * w_sec.norm());
                 if uu > 0.0 {
                     let lift_dir = (n_hat * uu + t_hat * w_n) / (uu * uu + w_n * w_n).sqrt();

@@ -533,6 +533,35 @@ pub struct AeroCtx<'a> {
     pub next: Option<&'a mut AeroBase>,
 }
 
+impl AeroCtx<'_> {
+    /// Station `si` of a blade at time `t` with section motion `m` (elastic axis `a`,
+    /// semichord `b`, flap correction `cf`): its generalized motions, its states
+    /// propagated from the base, kept for the next base if asked, and its loads.
+    pub fn section(
+        &mut self,
+        si: usize,
+        t: f64,
+        m: &crate::aero::SectionMotion,
+        a: f64,
+        b: f64,
+        cf: f64,
+    ) -> RfaLoads {
+        let base = self.base.stations.get(si).copied().unwrap_or_default();
+        let h = generalized_motions(m.w_n, m.alpha_dot, m.u, [m.delta[0], m.delta[1]], a, b, cf);
+        let (next, loads) = self
+            .model
+            .station(&base, self.base.t, t, m.u, h, self.tip_mach);
+        if let Some(nb) = self.next.as_mut() {
+            if nb.stations.len() <= si {
+                nb.stations.resize(si + 1, StationAero::default());
+            }
+            nb.stations[si] = next;
+            nb.t = t;
+        }
+        loads
+    }
+}
+
 impl SectionModel {
     /// The model of a configuration: doublet-lattice data for its flap hinge and elastic
     /// axis, fitted over the rotor's range (`aero.rfa.*`, tip Mach from the scaling).

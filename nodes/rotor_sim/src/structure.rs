@@ -384,6 +384,18 @@ pub fn basis(s: &BladeStructure, counts: [usize; 3]) -> Result<Vec<Mode>, String
     Ok(out)
 }
 
+/// Multiply the stiffness of one family (uniform value and table column) by `scale`.
+fn scale_stiffness(s: &mut BladeStructure, fam: Family, scale: f64) {
+    let (u, tab) = (&mut s.uniform, &mut s.table);
+    let (value, column) = match fam {
+        Family::Flap => (&mut u.ei_flap, &mut tab.ei_flap),
+        Family::Lag => (&mut u.ei_lag, &mut tab.ei_lag),
+        Family::Torsion => (&mut u.gj, &mut tab.gj),
+    };
+    *value *= scale;
+    column.iter_mut().for_each(|v| *v *= scale);
+}
+
 /// Stiffnesses found from target first frequencies (flap, lag, torsion per rev): the
 /// uniform EI_y, EI_z and GJ (or the factors on the table's columns) such that the
 /// first rotating mode of each family has its target. Each frequency rises
@@ -400,21 +412,7 @@ pub fn stiffness_for_targets(
     ] {
         let freq = |scale: f64| -> Result<f64, String> {
             let mut t = out.clone();
-            let (u, tab) = (&mut t.uniform, &mut t.table);
-            match fam {
-                Family::Flap => {
-                    u.ei_flap *= scale;
-                    tab.ei_flap.iter_mut().for_each(|v| *v *= scale);
-                }
-                Family::Lag => {
-                    u.ei_lag *= scale;
-                    tab.ei_lag.iter_mut().for_each(|v| *v *= scale);
-                }
-                Family::Torsion => {
-                    u.gj *= scale;
-                    tab.gj.iter_mut().for_each(|v| *v *= scale);
-                }
-            }
+            scale_stiffness(&mut t, fam, scale);
             Ok(family_modes(&t, fam, RITZ_FUNCTIONS, 1.0)?[0].frequency)
         };
         let (mut lo, mut hi) = (1e-4f64, 1e4f64);
@@ -436,22 +434,7 @@ pub fn stiffness_for_targets(
                 break;
             }
         }
-        let scale = (lo * hi).sqrt();
-        let (u, tab) = (&mut out.uniform, &mut out.table);
-        match fam {
-            Family::Flap => {
-                u.ei_flap *= scale;
-                tab.ei_flap.iter_mut().for_each(|v| *v *= scale);
-            }
-            Family::Lag => {
-                u.ei_lag *= scale;
-                tab.ei_lag.iter_mut().for_each(|v| *v *= scale);
-            }
-            Family::Torsion => {
-                u.gj *= scale;
-                tab.gj.iter_mut().for_each(|v| *v *= scale);
-            }
-        }
+        scale_stiffness(&mut out, fam, (lo * hi).sqrt());
     }
     Ok(out)
 }
