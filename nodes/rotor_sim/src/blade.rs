@@ -127,20 +127,20 @@ pub struct RigidBlade {
 /// A flap station kept for the hinge moment: (motion, q, weight, rho, n, n_dot term).
 type HingeTerm = (SectionMotion, f64, f64, Vector3<f64>, Vector3<f64>, f64);
 
-/// Rotation about x by t.
-fn rot_x(t: f64) -> Matrix3<f64> {
+/// Rotation about x by t (pitch; shared with the elastic blade).
+pub(crate) fn rot_x(t: f64) -> Matrix3<f64> {
     let (s, c) = t.sin_cos();
     Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
 }
 
 /// Flap rotation: about -y by b (x towards +z).
-fn rot_flap(b: f64) -> Matrix3<f64> {
+pub(crate) fn rot_flap(b: f64) -> Matrix3<f64> {
     let (s, c) = b.sin_cos();
     Matrix3::new(c, 0.0, -s, 0.0, 1.0, 0.0, s, 0.0, c)
 }
 
 /// Lag rotation: about -z by z (x towards -y).
-fn rot_lag(z: f64) -> Matrix3<f64> {
+pub(crate) fn rot_lag(z: f64) -> Matrix3<f64> {
     let (s, c) = z.sin_cos();
     Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
 }

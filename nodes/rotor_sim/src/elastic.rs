@@ -28,7 +28,7 @@
 //! State: x = [q (n), q_dot (n)], q the modal amplitudes (unit tip value per mode).
 
 use crate::aero::{SectionAero, SectionMotion};
-use crate::blade::{BladeInput, BladeOutput};
+use crate::blade::{rot_flap, rot_lag, rot_x, BladeInput, BladeOutput};
 use crate::config::RotorConfig;
 use crate::quadrature::composite;
 use crate::structure::{basis, stiffness_for_targets, BladeStructure, Family, Mode};
@@ -94,21 +94,6 @@ pub struct ElasticBlade {
     aero: SectionAero,
     b: f64,
     a: f64,
-}
-
-fn rot_x(t: f64) -> Matrix3<f64> {
-    let (s, c) = t.sin_cos();
-    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
-}
-
-fn rot_flap(b: f64) -> Matrix3<f64> {
-    let (s, c) = b.sin_cos();
-    Matrix3::new(c, 0.0, -s, 0.0, 1.0, 0.0, s, 0.0, c)
-}
-
-fn rot_lag(z: f64) -> Matrix3<f64> {
-    let (s, c) = z.sin_cos();
-    Matrix3::new(c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0)
 }
 
 /// The blade structure a configuration describes (one blade, `blade` 0-based, with its
