@@ -69,7 +69,7 @@ pub fn run_closed_loop_into(
                 break;
             }
         };
-        let samples = revolution_samples(&res, &case.scaling, -1.0);
+        let samples = revolution_samples(&res, &case.scaling, res.wake_residual);
         let trim = trim_state(&res, &case.scaling);
         sink.revolution(&res, &samples);
         sink.trim(&trim);

@@ -16,3 +16,4 @@ pub mod record;
 pub mod report;
 pub mod summary;
 pub mod time;
+pub mod wake;

@@ -89,6 +89,25 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The free wake of a flight case (paper section 2), trimmed without flap control:
+    /// inflow over the disk, tip-vortex top and side views, blade-vortex miss distance
+    /// and the tip lift against uniform inflow, as plots, wake.json and a table.
+    Wake {
+        /// Params file (any inflow.model: the wake is run as free_wake).
+        params: PathBuf,
+        /// Override a parameter: NODE:NAME:=VALUE.
+        #[arg(short = 'p', long = "param")]
+        params_override: Vec<String>,
+        /// Print JSON (the contents of wake.json).
+        #[arg(long)]
+        json: bool,
+        /// No progress display.
+        #[arg(long)]
+        quiet: bool,
+        /// Where to write the plots and wake.json (default bags/<case>-wake).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Inspect bags.
     Bag {
         #[command(subcommand)]
@@ -381,6 +400,33 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Cmd::Wake {
+            params,
+            params_override,
+            json,
+            quiet,
+            out,
+        } => {
+            let overrides = match parse_overrides(&params_override) {
+                Ok(o) => o,
+                Err(e) => {
+                    eprintln!("{e}");
+                    return ExitCode::from(2);
+                }
+            };
+            match load_case(&params, &overrides) {
+                Ok(case) => {
+                    let out = out.unwrap_or_else(|| {
+                        PathBuf::from("bags").join(format!("{}-wake", case.name))
+                    });
+                    print_table_or_json("acf wake", acf::wake::run(&case, &out, quiet), json)
+                }
+                Err(e) => {
+                    eprintln!("{e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Cmd::Bag {
             cmd: BagCmd::Info { bag },
         } => match acf_bag::info(&bag) {

@@ -369,3 +369,182 @@ pub fn write_plots(
     ));
     (files, errors)
 }
+
+/// Plot range (lo, hi) of a set of values, padded by 5%.
+fn padded_range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = vals
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-6);
+    (lo - pad, hi + pad)
+}
+
+/// A chart of lines in a plane with equal scales on both axes (wake top and side
+/// views): the shorter axis is widened to the aspect of the drawing area.
+pub fn equal_aspect_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> PlotResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (mut x0, mut x1) = padded_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
+    let (mut y0, mut y1) = padded_range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
+    let (w, h) = root.dim_in_pixel();
+    // Plot area in pixels after the label areas and margins below.
+    let (pw, ph) = ((w as f64 - 100.0).max(10.0), (h as f64 - 100.0).max(10.0));
+    let scale = ((x1 - x0) / pw).max((y1 - y0) / ph);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    (x0, x1) = (cx - 0.5 * scale * pw, cx + 0.5 * scale * pw);
+    (y0, y1) = (cy - 0.5 * scale * ph, cy + 0.5 * scale * ph);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(45)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .draw()?;
+    for (i, s) in series.iter().enumerate() {
+        let c = COLORS[i % COLORS.len()];
+        let pts: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        chart
+            .draw_series(LineSeries::new(pts, c.stroke_width(2)))?
+            .label(s.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.9))
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Diverging colour for t in [-1, 1]: blue (negative), white (0), red (positive).
+fn diverging(t: f64) -> RGBColor {
+    let t = t.clamp(-1.0, 1.0);
+    let mix = |a: u8, b: u8, f: f64| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
+    if t >= 0.0 {
+        RGBColor(mix(255, 180, t), mix(255, 30, t), mix(255, 40, t))
+    } else {
+        RGBColor(mix(255, 30, -t), mix(255, 80, -t), mix(255, 180, -t))
+    }
+}
+
+/// A map over the rotor disk, top view (x = r cos psi, y = r sin psi): cell (i, c)
+/// spans azimuth psi_i -+ dpsi/2 and radius `r_edges[c]..r_edges[c + 1]`, coloured by
+/// `values[i][c]` on a diverging scale symmetric about zero, with a colour bar.
+pub fn disk_map<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    bar_label: &str,
+    psi: &[f64],
+    r_edges: &[f64],
+    values: &[Vec<f64>],
+) -> PlotResult
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let (w, _) = root.dim_in_pixel();
+    let (disk, bar) = root.split_horizontally(w.saturating_sub(130));
+    let vmax = values
+        .iter()
+        .flatten()
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        .max(1e-30);
+    let mut chart = ChartBuilder::on(&disk)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(-1.1f64..1.1, -1.1f64..1.1)?;
+    chart
+        .configure_mesh()
+        .x_desc("x/R (downstream)")
+        .y_desc("y/R (advancing side)")
+        .draw()?;
+    let dpsi = if psi.len() > 1 {
+        psi[1] - psi[0]
+    } else {
+        std::f64::consts::TAU
+    };
+    for (i, row) in values.iter().enumerate() {
+        for (c, v) in row.iter().enumerate() {
+            if !v.is_finite() || c + 1 >= r_edges.len() {
+                continue;
+            }
+            let (ra, rb) = (r_edges[c], r_edges[c + 1]);
+            let arc = |r: f64, rev: bool| {
+                let mut p: Vec<(f64, f64)> = (0..=4)
+                    .map(|k| {
+                        let a = psi[i] - 0.5 * dpsi + dpsi * k as f64 / 4.0;
+                        (r * a.cos(), r * a.sin())
+                    })
+                    .collect();
+                if rev {
+                    p.reverse();
+                }
+                p
+            };
+            let mut poly = arc(ra, false);
+            poly.extend(arc(rb, true));
+            chart.draw_series(std::iter::once(Polygon::new(
+                poly,
+                diverging(v / vmax).filled(),
+            )))?;
+        }
+    }
+    let circle: Vec<(f64, f64)> = (0..=120)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 120.0;
+            (a.cos(), a.sin())
+        })
+        .collect();
+    chart.draw_series(LineSeries::new(circle, BLACK.stroke_width(1)))?;
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(60)
+        .margin_bottom(55)
+        .margin_right(10)
+        .y_label_area_size(75)
+        .build_cartesian_2d(0.0f64..1.0, -vmax..vmax)?;
+    cb.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .y_desc(bar_label)
+        .y_label_style(("sans-serif", 14))
+        .axis_desc_style(("sans-serif", 16))
+        .y_label_formatter(&|y| format!("{y:.3}"))
+        .draw()?;
+    let n = 64;
+    cb.draw_series((0..n).map(|k| {
+        let a = -vmax + 2.0 * vmax * k as f64 / n as f64;
+        let b = a + 2.0 * vmax / n as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            diverging(0.5 * (a + b) / vmax).filled(),
+        )
+    }))?;
+    root.present()?;
+    Ok(())
+}

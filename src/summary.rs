@@ -171,6 +171,7 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
     let inflow = match case.rotor.inflow_model {
         rotor_sim::config::InflowModel::Uniform => "uniform",
         rotor_sim::config::InflowModel::Linear => "linear",
+        rotor_sim::config::InflowModel::FreeWake => "free_wake",
     };
     json!({
         "case": case.name,

@@ -103,6 +103,36 @@ fn closed_loop_mu030_converges_and_is_deterministic() {
     assert_eq!(sa, sb, "two runs differ");
 }
 
+/// The free wake (inflow.model: free_wake, paper section 2) closes the loop at
+/// mu = 0.15, the paper's BVI case: trim, the eq. 6 residual and the controller all
+/// converge, the flap stays within its limit, and sqrt(J_z) falls. Not the paper's
+/// 80% (section 6.1): the flap saturates at the 20 deg limit with about 60%; the
+/// closing note of the free-wake issue says why.
+#[test]
+fn closed_loop_mu015_free_wake_converges() {
+    let case = load_case(
+        Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/params/mu015_qs_free_wake.yaml"
+        )),
+        &[],
+    )
+    .unwrap();
+    let a = run_closed_loop(&case, &mut |_| {});
+    assert!(a.error.is_none(), "{:?}", a.error);
+    assert!(a.converged(), "controller did not converge");
+    let s = summary_json(&case, &a, 0.0, "test");
+    assert_eq!(s["models"]["inflow"], "free_wake");
+    assert!(s["trim"]["converged"].as_bool().unwrap());
+    let red = s["vibration"]["reduction_pct"].as_f64().unwrap();
+    assert!(red >= 40.0, "sqrt(J_z) reduction {red}%");
+    let peak = s["flap"]["peak_deg"].as_f64().unwrap();
+    assert!(
+        peak <= case.controller.delta_max.to_degrees() * 1.001,
+        "peak flap {peak} deg"
+    );
+}
+
 /// The elastic blade (blade.model: elastic) closes the loop at mu = 0.30 and 0.15 like
 /// the rigid one: controller and trim converge, sqrt(J_z) falls by at least 80% (the
 /// paper's control studies use the elastic blade, section 6.1), the flap stays within

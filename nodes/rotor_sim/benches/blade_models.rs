@@ -61,6 +61,7 @@ fn main() {
             free_stream: nalgebra::Vector3::new(0.3, 0.0, -0.02),
             t: 0.0,
             inflow: [0.04, 0.0, 0.0],
+            induced: None,
         };
         let evals = 2000;
         let eval_times: Vec<f64> = (0..reps)

@@ -70,9 +70,41 @@ struct FlapPoint {
     m: f64,
 }
 
+/// Induced inflow along one blade from the free wake at one instant: linear in time
+/// between two wake azimuths (rows `a` and `b`, weight `w` on `b`) and in radius between
+/// the wake's collocation points `r` (held beyond the first and last).
+#[derive(Clone, Copy, Debug)]
+pub struct Induced<'a> {
+    /// Collocation radii, increasing.
+    pub r: &'a [f64],
+    /// Inflow (down) at the earlier wake azimuth.
+    pub a: &'a [f64],
+    /// Inflow (down) at the later wake azimuth.
+    pub b: &'a [f64],
+    /// Weight of the later azimuth, 0..1.
+    pub w: f64,
+}
+
+impl Induced<'_> {
+    /// Inflow (down) at radius r.
+    pub fn at(&self, r: f64) -> f64 {
+        let n = self.r.len();
+        let row = |k: usize| (1.0 - self.w) * self.a[k] + self.w * self.b[k];
+        if r <= self.r[0] {
+            return row(0);
+        }
+        if r >= self.r[n - 1] {
+            return row(n - 1);
+        }
+        let k = self.r.partition_point(|&x| x <= r).clamp(1, n - 1);
+        let t = (r - self.r[k - 1]) / (self.r[k] - self.r[k - 1]);
+        row(k - 1) + t * (row(k) - row(k - 1))
+    }
+}
+
 /// Inputs of one blade for one evaluation (OpenFAST's "u").
 #[derive(Clone, Copy, Debug)]
-pub struct BladeInput {
+pub struct BladeInput<'a> {
     /// Azimuth of this blade psi_b, rad.
     pub psi: f64,
     /// Commanded pitch theta_c and its first two derivatives in psi.
@@ -85,10 +117,24 @@ pub struct BladeInput {
     pub t: f64,
     /// Induced inflow lambda_i(r, psi) = l0 (1 + kx r cos psi + ky r sin psi), down.
     pub inflow: [f64; 3],
+    /// With a free wake: its induced inflow, which replaces `inflow`.
+    pub induced: Option<Induced<'a>>,
+}
+
+impl BladeInput<'_> {
+    /// Induced inflow (down) at radius r of this blade (cos psi, sin psi given).
+    pub fn lambda(&self, r: f64, cos_psi: f64, sin_psi: f64) -> f64 {
+        match &self.induced {
+            Some(w) => w.at(r),
+            None => {
+                self.inflow[0] * (1.0 + self.inflow[1] * r * cos_psi + self.inflow[2] * r * sin_psi)
+            }
+        }
+    }
 }
 
 /// Outputs of one blade at one instant (OpenFAST's "y").
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct BladeOutput {
     /// Force the blade exerts on the hub, blade frame.
     pub root_force: Vector3<f64>,
@@ -100,6 +146,9 @@ pub struct BladeOutput {
     pub flap_power: f64,
     /// Sectional lift (circulatory + noncirculatory) at the outermost station.
     pub tip_lift: f64,
+    /// Bound circulation Gamma = L_c / (rho U) at each aerodynamic station
+    /// (Kutta-Joukowski on the circulatory lift; zero in reverse flow), Omega R^2.
+    pub circulation: Vec<f64>,
 }
 
 /// Parameters of the rigid blade (OpenFAST's "p"), built once.
@@ -371,6 +420,7 @@ impl RigidBlade {
         let mut am_pts: Vec<(Vector3<f64>, Vector3<f64>, f64, f64)> =
             Vec::with_capacity(2 * self.stations.len());
         let mut tip_lift = 0.0;
+        let mut circulation = Vec::new();
         let d_am = self.b / (2.0 * 2f64.sqrt());
         let mut hinge_rfa = 0.0;
         for (si, st) in self.stations.iter().enumerate() {
@@ -380,7 +430,7 @@ impl RigidBlade {
             let rho = cmat * Vector3::new(st.s, 0.0, 0.0);
             let p = hinge + rho;
             let v = z.cross(&p) + omega.cross(&rho);
-            let lambda = u.inflow[0] * (1.0 + u.inflow[1] * st.r * cp + u.inflow[2] * st.r * sp);
+            let lambda = u.lambda(st.r, cp, sp);
             let v_air = v_air_in_plane - z * lambda;
             let w = v_air - v;
             let w_sec = w - a3 * w.dot(&a3);
@@ -410,9 +460,25 @@ impl RigidBlade {
                     hinge_rfa += rl.hinge * st.w;
                 }
                 tip_lift = rl.lift;
+                if out.is_some() {
+                    // The RFA lift is total; its noncirculatory part is small at the
+                    // wake's resolution.
+                    circulation.push(if uu > 0.0 {
+                        rl.lift / (self.aero.rho * uu)
+                    } else {
+                        0.0
+                    });
+                }
                 continue;
             }
             let l = self.aero.loads(&motion);
+            if out.is_some() {
+                circulation.push(if l.reverse {
+                    0.0
+                } else {
+                    l.lift_circulatory / (self.aero.rho * uu)
+                });
+            }
             let mut f = w_sec * (self.aero.drag_factor() * w_sec.norm());
             if !l.reverse {
                 let lift_dir = (n_hat * uu + t_hat * w_n) / (uu * uu + w_n * w_n).sqrt();
@@ -487,8 +553,14 @@ impl RigidBlade {
             o.hinge_moment = m_delta;
             o.flap_power = -m_delta * dl_d;
             o.tip_lift = tip_lift;
+            o.circulation = circulation;
         }
         [bd, zd, pd, qdd[0], qdd[1], qdd[2]]
+    }
+
+    /// Radii of the aerodynamic stations, root to tip.
+    pub fn station_radii(&self) -> Vec<f64> {
+        self.stations.iter().map(|s| s.r).collect()
     }
 
     /// Equivalent hinge offset e.

@@ -61,6 +61,8 @@ pub enum InflowModel {
     Uniform,
     /// Drees' linear inflow on the uniform mean.
     Linear,
+    /// Free wake (paper section 2, `wake`).
+    FreeWake,
 }
 
 /// Rotor and blade data (Table 1 "Rotor Data").
@@ -256,6 +258,8 @@ pub struct RotorConfig {
     pub sensors: SensorSettings,
     /// RFA fit settings.
     pub rfa: RfaSettings,
+    /// Free-wake settings (inflow model `free_wake`).
+    pub wake: crate::wake::WakeSettings,
 }
 
 impl Default for RotorConfig {
@@ -330,6 +334,7 @@ impl Default for RotorConfig {
                 seed: 1,
             },
             rfa: RfaSettings::default(),
+            wake: Default::default(),
         }
     }
 }

@@ -72,6 +72,24 @@ impl Blade {
         }
     }
 
+    /// Radii of the aerodynamic stations, root to tip, in the order of
+    /// `BladeOutput::circulation`.
+    pub fn station_radii(&self) -> Vec<f64> {
+        match self {
+            Blade::Rigid(b) => b.station_radii(),
+            Blade::Elastic(e) => e.station_radii(),
+        }
+    }
+
+    /// Where the blade starts: the hinge offset of the rigid blade, the hub offset of
+    /// the elastic one.
+    pub fn root(&self) -> f64 {
+        match self {
+            Blade::Rigid(b) => b.hinge_offset(),
+            Blade::Elastic(e) => e.hub_offset(),
+        }
+    }
+
     /// The rigid blade, if this is one.
     pub fn rigid(&self) -> Option<&RigidBlade> {
         match self {

@@ -329,6 +329,11 @@ impl ElasticBlade {
         out
     }
 
+    /// Radii of the aerodynamic slices, root to tip.
+    pub fn station_radii(&self) -> Vec<f64> {
+        self.slices.iter().map(|s| s.r).collect()
+    }
+
     /// Root of the blade r = e.
     pub fn hub_offset(&self) -> f64 {
         self.structure.e
@@ -380,6 +385,7 @@ impl ElasticBlade {
             (Vector3<f64>, f64),
         )> = Vec::new();
         let mut tip_lift = 0.0;
+        let mut circulation = Vec::new();
         let mut hinge_rfa = 0.0;
 
         let (sp, cp) = u.psi.sin_cos();
@@ -576,7 +582,7 @@ impl ElasticBlade {
             let t_hat = cmat * Vector3::y();
             let n_hat = cmat * z;
             let v_ea = z.cross(&p) + p_dot;
-            let lambda = u.inflow[0] * (1.0 + u.inflow[1] * sl.r * cp + u.inflow[2] * sl.r * sp);
+            let lambda = u.lambda(sl.r, cp, sp);
             let v_air = v_air_in_plane - z * lambda;
             let wrel = v_air - v_ea;
             let w_sec = wrel - a3 * wrel.dot(&a3);
@@ -611,9 +617,25 @@ impl ElasticBlade {
                     }
                 }
                 tip_lift = rl.lift;
+                if want {
+                    // The RFA lift is total; its noncirculatory part is small at the
+                    // wake's resolution.
+                    circulation.push(if uu > 0.0 {
+                        rl.lift / (self.aero.rho * uu)
+                    } else {
+                        0.0
+                    });
+                }
                 continue;
             }
             let l = self.aero.loads(&motion);
+            if want {
+                circulation.push(if l.reverse {
+                    0.0
+                } else {
+                    l.lift_circulatory / (self.aero.rho * uu)
+                });
+            }
             let mut f = w_sec * (self.aero.drag_factor() * w_sec.norm());
             let mut f_mid = Vector3::zeros();
             if !l.reverse {
@@ -740,6 +762,7 @@ impl ElasticBlade {
             o.hinge_moment = m_delta;
             o.flap_power = -m_delta * dl_d;
             o.tip_lift = tip_lift;
+            o.circulation = circulation;
         }
     }
 }
@@ -750,7 +773,7 @@ mod tests {
     use nalgebra::DMatrix;
 
     /// A hovering-rotor input with no air: free vibration about the undeformed blade.
-    fn vacuum_input(theta0: f64) -> BladeInput {
+    fn vacuum_input(theta0: f64) -> BladeInput<'static> {
         BladeInput {
             psi: 0.0,
             theta: [theta0, 0.0, 0.0],
@@ -758,6 +781,7 @@ mod tests {
             free_stream: Vector3::zeros(),
             t: 0.0,
             inflow: [0.0; 3],
+            induced: None,
         }
     }
 

@@ -26,3 +26,4 @@ pub mod structure;
 pub mod theodorsen;
 pub mod trim;
 pub mod vortex;
+pub mod wake;

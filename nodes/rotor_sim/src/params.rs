@@ -32,6 +32,7 @@ pub struct RunSettings {
 pub fn declarations() -> Vec<ParamDecl> {
     let d = RotorConfig::default();
     let (r, f, fl, t) = (&d.rotor, &d.flap, &d.flight, &d.tail_rotor);
+    let w = &d.wake;
     vec![
         ParamDecl::integer("rotor.blades", r.blades as i64, "number of blades n_b (Table 1: 4)").int_range(1, 8),
         ParamDecl::double("rotor.lock_number", r.lock_number, "Lock number gamma (Table 1: 5.5)").range(0.5, 30.0),
@@ -160,8 +161,48 @@ pub fn declarations() -> Vec<ParamDecl> {
         ParamDecl::double("tail_rotor.lift_slope", t.lift_slope, "tail-rotor lift-curve slope, 1/rad").range(1.0, 8.0),
         ParamDecl::double("tail_rotor.x", t.x, "tail-rotor hub aft of the main hub x_t/R (Bo105: 6.0 m / 4.91 m)").range(0.1, 5.0),
         ParamDecl::double("tail_rotor.z", t.z, "tail-rotor hub below the main hub z_t/R").range(-2.0, 2.0),
-        ParamDecl::string("inflow.model", "uniform", "inflow model: uniform (Glauert) or linear (Drees)")
-            .one_of(&["uniform", "linear"]),
+        ParamDecl::string("inflow.model", "uniform", "inflow model: uniform (Glauert), linear (Drees) or free_wake (paper section 2)")
+            .one_of(&["uniform", "linear", "free_wake"]),
+        ParamDecl::double("inflow.wake.step_deg", 360.0 / w.steps as f64, "free wake: azimuth and age step, deg (divides 360 and the solver step)")
+            .range(0.5, 15.0)
+            .check("a divisor of 360", |v| match v {
+                acf_common::ParamValue::Double(d) if ((360.0 / d) - (360.0 / d).round()).abs() > 1e-9 => {
+                    Err(format!("{d} deg does not divide 360"))
+                }
+                _ => Ok(()),
+            }),
+        ParamDecl::double("inflow.wake.turns", w.turns, "free wake: tip-vortex length, revolutions of age (truncated beyond)")
+            .range(0.25, 20.0),
+        ParamDecl::integer("inflow.wake.near_wake_steps", w.near_wake_steps as i64, "free wake: near-wake steps K_NW behind the blade")
+            .int_range(0, 36),
+        ParamDecl::double("inflow.wake.tip_core_chords", w.tip_core / r.chord, "free wake: initial tip-vortex core radius r_c0, blade chords")
+            .range(0.005, 2.0),
+        ParamDecl::double("inflow.wake.near_wake_core_chords", w.near_core / r.chord, "free wake: core radius of the near-wake trailers and bound vortices, blade chords (large: the lines stand for a sheet)")
+            .range(0.01, 10.0),
+        ParamDecl::string("inflow.wake.core_model", "vatistas", "free wake: viscous core, vatistas (n = 2) or scully")
+            .one_of(&["vatistas", "scully"]),
+        ParamDecl::double("inflow.wake.kinematic_viscosity_m2_s", 1.46e-5, "free wake: air kinematic viscosity of Squire's core growth, m^2/s (ISA sea level; 0: cores do not grow)")
+            .range(0.0, 1e-3),
+        ParamDecl::integer("inflow.wake.radial_panels", w.radial_panels as i64, "free wake: equal radial panels of circulation and inflow")
+            .int_range(2, 40),
+        ParamDecl::integer("inflow.wake.inboard_trailers", w.inboard_trailers as i64, "free wake: lines of the inboard far wake beyond K_NW (the near wake's vorticity, lumped radially)")
+            .int_range(1, 41),
+        ParamDecl::integer("inflow.wake.chord_points", w.chord_points as i64, "free wake: chordwise points of the thin-airfoil average of the blade inflow")
+            .int_range(1, 16),
+        ParamDecl::integer("inflow.wake.panel_points", w.panel_points as i64, "free wake: spanwise points per radial panel of the blade-inflow average")
+            .int_range(1, 16),
+        ParamDecl::double("inflow.wake.relaxation", w.relaxation, "free wake: geometry relaxation factor per update")
+            .range(0.05, 1.0),
+        ParamDecl::double("inflow.wake.circulation_tol", w.circulation_tol, "free wake: eq. 6 tolerance epsilon on the RMS change of peak bound circulation, Omega R^2")
+            .range(1e-10, 0.1),
+        ParamDecl::integer("inflow.wake.max_geometry_updates", w.max_geometry_updates as i64, "free wake: most geometry relaxation sweeps before the geometry is held (0: prescribed initial wake)")
+            .int_range(0, 1000),
+        ParamDecl::double("inflow.wake.regeometry_tol", w.regeometry_tol, "free wake: RMS change of peak bound circulation since the last sweep that restarts the sweeps, Omega R^2")
+            .range(1e-8, 1.0),
+        ParamDecl::double("inflow.wake.geometry_tol", w.geometry_tol, "free wake: RMS node movement per update below which the geometry is settled, R")
+            .range(1e-8, 0.1),
+        ParamDecl::integer("inflow.wake.threads", w.threads as i64, "free wake: worker threads of the Biot-Savart sums (0: one per core; results are bit-identical for any count)")
+            .int_range(0, 256),
         ParamDecl::double("inflow.relaxation", d.solver.inflow_relaxation, "relaxation of the inflow update per revolution")
             .range(0.05, 1.0),
         ParamDecl::string("trim.mode", "propulsive", "trim: propulsive (eq. 4 unknowns) or none (controls held)")
@@ -260,10 +301,10 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
     } else {
         AeroModel::Quasisteady
     };
-    c.inflow_model = if p.str("inflow.model")? == "linear" {
-        InflowModel::Linear
-    } else {
-        InflowModel::Uniform
+    c.inflow_model = match p.str("inflow.model")? {
+        "linear" => InflowModel::Linear,
+        "free_wake" => InflowModel::FreeWake,
+        _ => InflowModel::Uniform,
     };
     let r = &mut c.rotor;
     r.blades = p.usize("rotor.blades")?;
@@ -396,6 +437,36 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
         speed_of_sound_m_s: p.f64("scaling.speed_of_sound_m_s")?,
     };
     c.rfa.tip_mach = scaling.tip_mach();
+    let wk = &mut c.wake;
+    wk.steps = (360.0 / p.f64("inflow.wake.step_deg")?).round() as usize;
+    wk.turns = p.f64("inflow.wake.turns")?;
+    wk.near_wake_steps = p.usize("inflow.wake.near_wake_steps")?;
+    wk.tip_core = p.f64("inflow.wake.tip_core_chords")? * c.rotor.chord;
+    wk.near_core = p.f64("inflow.wake.near_wake_core_chords")? * c.rotor.chord;
+    wk.core = if p.str("inflow.wake.core_model")? == "scully" {
+        crate::vortex::Core::Scully
+    } else {
+        crate::vortex::Core::Vatistas2
+    };
+    wk.viscosity = p.f64("inflow.wake.kinematic_viscosity_m2_s")?
+        / (scaling.omega_rad_s * scaling.radius_m * scaling.radius_m);
+    wk.radial_panels = p.usize("inflow.wake.radial_panels")?;
+    wk.inboard_trailers = p.usize("inflow.wake.inboard_trailers")?;
+    wk.chord_points = p.usize("inflow.wake.chord_points")?;
+    wk.panel_points = p.usize("inflow.wake.panel_points")?;
+    wk.relaxation = p.f64("inflow.wake.relaxation")?;
+    wk.circulation_tol = p.f64("inflow.wake.circulation_tol")?;
+    wk.geometry_tol = p.f64("inflow.wake.geometry_tol")?;
+    wk.max_geometry_updates = p.usize("inflow.wake.max_geometry_updates")?;
+    wk.regeometry_tol = p.f64("inflow.wake.regeometry_tol")?;
+    wk.threads = p.usize("inflow.wake.threads")?;
+    if c.inflow_model == InflowModel::FreeWake && c.solver.steps_per_rev % wk.steps != 0 {
+        return Err(ParamError::new(format!(
+            "{} wake steps per revolution do not divide solver.steps_per_rev = {}: the wake samples the blades at its own azimuths",
+            wk.steps, c.solver.steps_per_rev
+        ))
+        .with_key("inflow.wake.step_deg"));
+    }
     let run = RunSettings {
         max_revolutions: p.i64("run.max_revolutions")?.max(1) as u64,
         open_loop_flap: FlapHarmonics {

@@ -14,13 +14,14 @@
 //!   one Newton step -J^-1 f_t on the mean hub loads, with the trim Jacobian J
 //!   computed once by finite differences on settled periodic responses.
 
-use crate::blade::{BladeInput, BladeOutput};
+use crate::blade::{BladeInput, BladeOutput, Induced};
 use crate::config::{InflowModel, RotorConfig};
 use crate::dynamics::Blade;
 use crate::flap::{FlapHarmonics, FlapSchedule};
 use crate::inflow::{drees, glauert, InflowState};
 use crate::rfa::{AeroBase, AeroCtx, SectionModel};
 use crate::trim::{Helicopter, TrimVars, TRIM_NAMES};
+use crate::wake::{BladeSample, FreeWake};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -107,8 +108,15 @@ pub struct RevolutionResult {
     pub trim_converged: bool,
     /// Trim updates applied so far.
     pub trim_iteration: u32,
-    /// Inflow flown in this revolution.
+    /// Inflow flown in this revolution (with a free wake: the linear fit of its inflow).
     pub inflow: InflowState,
+    /// Free-wake residual of eq. 6 at the end of this revolution: RMS change of the
+    /// peak bound circulation from the previous revolution, Omega R^2; negative without
+    /// a free wake.
+    pub wake_residual: f64,
+    /// RMS movement of the tip-vortex nodes in the geometry update at the end of this
+    /// revolution, R (0: no update; negative without a free wake).
+    pub wake_geometry_residual: f64,
 }
 
 /// The rotor simulation (OpenFAST's module: parameters, states, inputs, outputs).
@@ -135,8 +143,10 @@ pub struct Rotor {
     /// The trim moved at the last boundary: this revolution's residual reflects the
     /// new controls, not the quality of the monodromy matrix.
     trim_moved: bool,
-    /// Change of the uniform inflow at the last boundary.
+    /// Largest change of the inflow at the last boundary.
     inflow_step: f64,
+    /// The free wake (inflow model `free_wake`).
+    wake: Option<FreeWake>,
 }
 
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
@@ -162,6 +172,24 @@ impl Rotor {
             crate::config::AeroModel::Quasisteady => None,
         };
         let trim = cfg.trim.initial.unwrap_or_else(|| heli.initial_guess(&cfg));
+        let wake = match cfg.inflow_model {
+            InflowModel::FreeWake => {
+                let settings = crate::wake::WakeSettings {
+                    chord: cfg.rotor.chord,
+                    ..cfg.wake.clone()
+                };
+                let w = FreeWake::new(settings, nb, blades[0].root())?;
+                if cfg.solver.steps_per_rev % w.steps() != 0 {
+                    return Err(format!(
+                        "solver.steps_per_rev ({}) must be a multiple of the wake's steps per revolution ({}, from inflow.wake.step_deg)",
+                        cfg.solver.steps_per_rev,
+                        w.steps()
+                    ));
+                }
+                Some(w)
+            }
+            _ => None,
+        };
         let mut rotor = Rotor {
             states: blades.iter().map(|b| vec![0.0; b.states()]).collect(),
             blades,
@@ -184,6 +212,7 @@ impl Rotor {
             last_corrected_residual: vec![f64::INFINITY; nb],
             trim_moved: false,
             inflow_step: 0.0,
+            wake,
             cfg,
         };
         let ct = rotor.cfg.flight.weight_coefficient;
@@ -257,7 +286,7 @@ impl Rotor {
         let lam_free = -v.z;
         let li = glauert(ct, mu, lam_free);
         let (kx, ky) = match self.cfg.inflow_model {
-            InflowModel::Uniform => (0.0, 0.0),
+            InflowModel::Uniform | InflowModel::FreeWake => (0.0, 0.0),
             InflowModel::Linear => drees(mu, li + lam_free),
         };
         InflowState {
@@ -267,10 +296,26 @@ impl Rotor {
         }
     }
 
-    fn blade_input(&self, t: f64, blade: usize, free_stream: Vector3<f64>) -> BladeInput {
+    /// The free wake, if the inflow model is one.
+    pub fn wake(&self) -> Option<&FreeWake> {
+        self.wake.as_ref()
+    }
+
+    fn blade_input(&self, t: f64, blade: usize, free_stream: Vector3<f64>) -> BladeInput<'_> {
         let psi = t + 2.0 * PI * blade as f64 / self.cfg.rotor.blades as f64;
         let q = &self.trim;
         let (s, c) = psi.sin_cos();
+        let induced = self.wake.as_ref().filter(|w| w.started()).map(|w| {
+            let n = w.steps();
+            let x = t.rem_euclid(2.0 * PI) / (2.0 * PI) * n as f64;
+            let i0 = (x.floor() as usize).min(n - 1);
+            Induced {
+                r: w.radii(),
+                a: w.inflow_row(blade, i0),
+                b: w.inflow_row(blade, (i0 + 1) % n),
+                w: (x - i0 as f64).clamp(0.0, 1.0),
+            }
+        });
         BladeInput {
             psi,
             theta: [
@@ -282,6 +327,7 @@ impl Rotor {
             free_stream,
             t,
             inflow: [self.inflow.lambda_i, self.inflow.kx, self.inflow.ky],
+            induced,
         }
     }
 
@@ -423,7 +469,16 @@ impl Rotor {
             blade_angles: vec![Vec::with_capacity(n); nb],
             trim: self.trim,
             inflow: self.inflow,
+            wake_residual: -1.0,
+            wake_geometry_residual: -1.0,
             ..Default::default()
+        };
+        let wake_every = self.wake.as_ref().map(|w| n / w.steps()).unwrap_or(0);
+        let mut wake_samples: Vec<Vec<BladeSample>> = vec![Vec::new(); nb];
+        let radii: Vec<Vec<f64>> = if wake_every > 0 {
+            self.blades.iter().map(|b| b.station_radii()).collect()
+        } else {
+            Vec::new()
         };
         let mut states = self.states.clone();
         for j in 0..n {
@@ -466,7 +521,15 @@ impl Rotor {
                 res.hinge_moment[b].push(o.hinge_moment);
                 res.flap_power[b].push(o.flap_power);
                 res.tip_lift[b].push(o.tip_lift);
-                res.blade_angles[b].push(self.blades[b].angles(x));
+                let angles = self.blades[b].angles(x);
+                if wake_every > 0 && j % wake_every == 0 {
+                    wake_samples[b].push(BladeSample {
+                        circulation: std::mem::take(&mut o.circulation),
+                        radii: radii[b].clone(),
+                        beta: self.cfg.rotor.precone + angles[0],
+                    });
+                }
+                res.blade_angles[b].push(angles);
                 *x = next;
             }
             if let Some(i) = hub.iter().position(|h| !h.is_finite()) {
@@ -556,6 +619,23 @@ impl Rotor {
         let ct = res.mean_hub[2] / (self.cfg.air_density() * PI);
         let target = self.inflow_for(ct, &self.trim.clone());
         let w = self.cfg.solver.inflow_relaxation;
+        if let Some(wake) = self.wake.as_mut() {
+            let free = self.heli.free_stream(&self.trim);
+            let upd = wake
+                .update(&wake_samples, free, target.lambda_i, w)
+                .map_err(|what| SimError::Diverged {
+                    revolution: k,
+                    step: n,
+                    blade: 0,
+                    what,
+                })?;
+            res.wake_residual = upd.circulation_residual;
+            res.wake_geometry_residual = upd.geometry_residual;
+            self.inflow_step = upd.inflow_change;
+            let (lambda_i, kx, ky) = wake.linear_fit();
+            self.inflow = InflowState { lambda_i, kx, ky };
+            return Ok(res);
+        }
         self.inflow_step = (w * (target.lambda_i - self.inflow.lambda_i)).abs();
         self.inflow = InflowState {
             lambda_i: self.inflow.lambda_i + w * (target.lambda_i - self.inflow.lambda_i),
@@ -592,6 +672,33 @@ impl Rotor {
         }
     }
 
+    /// Run revolutions (trim as set) until the trim has converged, the response is
+    /// periodic to `tol` and, with a free wake, the eq. 6 residual is below the wake's
+    /// circulation tolerance with its geometry held; `each` sees every revolution.
+    /// Returns the last revolution and whether all that held.
+    pub fn run_to_convergence(
+        &mut self,
+        tol: f64,
+        max_revs: usize,
+        each: &mut dyn FnMut(&RevolutionResult),
+    ) -> Result<(RevolutionResult, bool), SimError> {
+        let wake_tol = self.cfg.wake.circulation_tol;
+        let mut last = None;
+        for _ in 0..max_revs.max(1) {
+            let r = self.run_revolution()?;
+            each(&r);
+            let wake_ok = r.wake_residual < 0.0
+                || (r.wake_residual < wake_tol && r.wake_geometry_residual == 0.0);
+            let done =
+                (r.trim_converged || !self.trim_enabled) && r.periodicity_residual < tol && wake_ok;
+            if done {
+                return Ok((r, true));
+            }
+            last = Some(r);
+        }
+        last.map(|r| (r, false)).ok_or(SimError::TrimSingular)
+    }
+
     /// Run revolutions with the trim held until the response is periodic to `tol` and
     /// the inflow has settled; returns the last revolution.
     pub fn settle(&mut self, tol: f64, max_revs: usize) -> Result<RevolutionResult, SimError> {
@@ -599,9 +706,8 @@ impl Rotor {
         self.trim_enabled = false;
         let mut last = None;
         for _ in 0..max_revs {
-            let l0 = self.inflow.lambda_i;
             let r = self.run_revolution()?;
-            let done = r.periodicity_residual < tol && (self.inflow.lambda_i - l0).abs() < tol;
+            let done = r.periodicity_residual < tol && self.inflow_step < tol;
             last = Some(r);
             if done {
                 break;
@@ -617,6 +723,11 @@ impl Rotor {
         let h = self.cfg.trim.jacobian_step;
         let mut base = self.clone();
         base.trim_enabled = false;
+        // The Jacobian is a Newton direction: the wake geometry is held while it is
+        // differenced (the circulation loop still runs).
+        if let Some(w) = base.wake.as_mut() {
+            w.freeze();
+        }
         base.trim_jacobian = Some(Matrix6::identity());
         let r0 = base.settle(JACOBIAN_SETTLE_TOL, 40)?;
         let f0 = self.heli.residuals(&base.trim, &r0.mean_hub);

@@ -68,6 +68,273 @@ pub fn core_radius(rc0: f64, growth: f64, age: f64) -> f64 {
     (rc0 * rc0 + growth * age.max(0.0)).sqrt()
 }
 
+/// Straight vortex segments in structure-of-arrays layout: segment k runs from
+/// (ax, ay, az)[k] to (bx, by, bz)[k] with circulation gamma[k] and squared core
+/// radius rc2[k].
+#[derive(Clone, Debug, Default)]
+pub struct Segments {
+    /// Start points.
+    pub ax: Vec<f64>,
+    /// Start points.
+    pub ay: Vec<f64>,
+    /// Start points.
+    pub az: Vec<f64>,
+    /// End points.
+    pub bx: Vec<f64>,
+    /// End points.
+    pub by: Vec<f64>,
+    /// End points.
+    pub bz: Vec<f64>,
+    /// Circulation, right-handed about a -> b.
+    pub gamma: Vec<f64>,
+    /// Squared core radius.
+    pub rc2: Vec<f64>,
+}
+
+impl Segments {
+    /// Append the segment a -> b.
+    pub fn push(&mut self, a: &Vector3<f64>, b: &Vector3<f64>, gamma: f64, rc: f64) {
+        self.ax.push(a.x);
+        self.ay.push(a.y);
+        self.az.push(a.z);
+        self.bx.push(b.x);
+        self.by.push(b.y);
+        self.bz.push(b.z);
+        self.gamma.push(gamma);
+        self.rc2.push(rc * rc);
+    }
+
+    /// Number of segments.
+    pub fn len(&self) -> usize {
+        self.gamma.len()
+    }
+
+    /// No segments.
+    pub fn is_empty(&self) -> bool {
+        self.gamma.is_empty()
+    }
+
+    /// Remove every segment, keeping the storage.
+    pub fn clear(&mut self) {
+        for v in [
+            &mut self.ax,
+            &mut self.ay,
+            &mut self.az,
+            &mut self.bx,
+            &mut self.by,
+            &mut self.bz,
+            &mut self.gamma,
+            &mut self.rc2,
+        ] {
+            v.clear();
+        }
+    }
+}
+
+/// Points (or velocities) in structure-of-arrays layout.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Points {
+    /// x components.
+    pub x: Vec<f64>,
+    /// y components.
+    pub y: Vec<f64>,
+    /// z components.
+    pub z: Vec<f64>,
+}
+
+impl Points {
+    /// n points at the origin.
+    pub fn zeros(n: usize) -> Self {
+        Points {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            z: vec![0.0; n],
+        }
+    }
+
+    /// Append a point.
+    pub fn push(&mut self, p: &Vector3<f64>) {
+        self.x.push(p.x);
+        self.y.push(p.y);
+        self.z.push(p.z);
+    }
+
+    /// Point i.
+    pub fn get(&self, i: usize) -> Vector3<f64> {
+        Vector3::new(self.x[i], self.y[i], self.z[i])
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// No points.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}
+
+/// Smallest squared length the kernel divides by: keeps an evaluation point on a
+/// segment's end point finite (its velocity is then zero, as on the segment's line).
+const TINY: f64 = 1e-300;
+
+/// Velocity per unit circulation 4 pi at p of the segment a -> b with squared core
+/// radius rc2: the closed form of `segment_velocity` with the core factor folded in,
+/// so that one expression holds everywhere and the loop needs no branch:
+///   Vatistas n = 2: v = (r1 x r2) r0.(r1/|r1| - r2/|r2|) / sqrt(rc^4 |r0|^4 + |r1 x r2|^4)
+///   Scully:         v = (r1 x r2) r0.(r1/|r1| - r2/|r2|) / (rc^2 |r0|^2 + |r1 x r2|^2)
+#[inline(always)]
+fn kernel(p: [f64; 3], a: [f64; 3], b: [f64; 3], rc2: f64, vatistas: bool) -> [f64; 3] {
+    let r1 = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let r2 = [p[0] - b[0], p[1] - b[1], p[2] - b[2]];
+    let r0 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let c = [
+        r1[1] * r2[2] - r1[2] * r2[1],
+        r1[2] * r2[0] - r1[0] * r2[2],
+        r1[0] * r2[1] - r1[1] * r2[0],
+    ];
+    let c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+    let l2 = r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2];
+    let n1 = (r1[0] * r1[0] + r1[1] * r1[1] + r1[2] * r1[2])
+        .max(TINY)
+        .sqrt();
+    let n2 = (r2[0] * r2[0] + r2[1] * r2[1] + r2[2] * r2[2])
+        .max(TINY)
+        .sqrt();
+    let dot = (r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2]) / n1
+        - (r0[0] * r2[0] + r0[1] * r2[1] + r0[2] * r2[2]) / n2;
+    let den = if vatistas {
+        (rc2 * rc2 * l2 * l2 + c2 * c2).max(TINY).sqrt()
+    } else {
+        (rc2 * l2 + c2).max(TINY)
+    };
+    let k = dot / den;
+    [c[0] * k, c[1] * k, c[2] * k]
+}
+
+/// Velocity induced at every point by every segment, added to `out`. For each point
+/// the sum runs over the segments in their order, so the result does not depend on
+/// how the points are split between threads. The loop runs over points innermost, so
+/// it vectorizes without reordering any sum.
+pub fn induce(points: &Points, segs: &Segments, core: Core, out: &mut Points) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F, checked just above.
+        unsafe {
+            match core {
+                Core::Vatistas2 => induce_avx512::<true>(points, segs, out),
+                Core::Scully => induce_avx512::<false>(points, segs, out),
+            }
+        }
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe {
+            match core {
+                Core::Vatistas2 => induce_avx2::<true>(points, segs, out),
+                Core::Scully => induce_avx2::<false>(points, segs, out),
+            }
+        }
+        return;
+    }
+    match core {
+        Core::Vatistas2 => induce_core::<true>(points, segs, out),
+        Core::Scully => induce_core::<false>(points, segs, out),
+    }
+}
+
+/// `induce` without the runtime dispatch: the portable build of the same code (SSE2,
+/// two points per instruction, on x86_64), bit-identical to the dispatched ones.
+pub fn induce_portable(points: &Points, segs: &Segments, core: Core, out: &mut Points) {
+    match core {
+        Core::Vatistas2 => induce_core::<true>(points, segs, out),
+        Core::Scully => induce_core::<false>(points, segs, out),
+    }
+}
+
+/// `induce_core` compiled for AVX-512F: eight points per instruction, no FMA
+/// (bit-identical, as `induce_avx2`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn induce_avx512<const VATISTAS: bool>(points: &Points, segs: &Segments, out: &mut Points) {
+    induce_core::<VATISTAS>(points, segs, out)
+}
+
+/// `induce_core` compiled for AVX2: the same operations in the same order, four points
+/// per instruction. No FMA is enabled, so every result is bit-identical to the
+/// portable build's (IEEE add, multiply, divide and square root are exactly rounded).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn induce_avx2<const VATISTAS: bool>(points: &Points, segs: &Segments, out: &mut Points) {
+    induce_core::<VATISTAS>(points, segs, out)
+}
+
+#[inline(always)]
+fn induce_core<const VATISTAS: bool>(points: &Points, segs: &Segments, out: &mut Points) {
+    let n = points.len();
+    let (px, py, pz) = (&points.x[..n], &points.y[..n], &points.z[..n]);
+    let (ox, oy, oz) = (&mut out.x[..n], &mut out.y[..n], &mut out.z[..n]);
+    for k in 0..segs.len() {
+        let a = [segs.ax[k], segs.ay[k], segs.az[k]];
+        let b = [segs.bx[k], segs.by[k], segs.bz[k]];
+        let g = segs.gamma[k] / (4.0 * PI);
+        let rc2 = segs.rc2[k];
+        for i in 0..n {
+            let v = kernel([px[i], py[i], pz[i]], a, b, rc2, VATISTAS);
+            ox[i] += g * v[0];
+            oy[i] += g * v[1];
+            oz[i] += g * v[2];
+        }
+    }
+}
+
+/// The z component of the velocity per unit circulation at every point of segment k,
+/// written to `out` (for influence coefficients).
+pub fn unit_z(points: &Points, segs: &Segments, k: usize, core: Core, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F, checked just above.
+        unsafe { unit_z_avx512(points, segs, k, core, out) };
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe { unit_z_avx2(points, segs, k, core, out) };
+        return;
+    }
+    unit_z_core(points, segs, k, core, out)
+}
+
+/// `unit_z_core` compiled for AVX-512F (bit-identical, as `induce_avx2`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn unit_z_avx512(points: &Points, segs: &Segments, k: usize, core: Core, out: &mut [f64]) {
+    unit_z_core(points, segs, k, core, out)
+}
+
+/// `unit_z_core` compiled for AVX2 (bit-identical, as `induce_avx2`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn unit_z_avx2(points: &Points, segs: &Segments, k: usize, core: Core, out: &mut [f64]) {
+    unit_z_core(points, segs, k, core, out)
+}
+
+#[inline(always)]
+fn unit_z_core(points: &Points, segs: &Segments, k: usize, core: Core, out: &mut [f64]) {
+    let a = [segs.ax[k], segs.ay[k], segs.az[k]];
+    let b = [segs.bx[k], segs.by[k], segs.bz[k]];
+    let rc2 = segs.rc2[k];
+    let vat = core == Core::Vatistas2;
+    for (i, o) in out.iter_mut().enumerate().take(points.len()) {
+        let v = kernel([points.x[i], points.y[i], points.z[i]], a, b, rc2, vat);
+        *o = v[2] / (4.0 * PI);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -134,6 +401,49 @@ mod tests {
             let e2 = (ring(72, z) - exact).abs();
             assert!(e2 < 1e-3 * exact, "z {z}: {} vs {exact}", ring(72, z));
             assert!(e2 < 0.3 * e1, "z {z}: second order: {e1:e} -> {e2:e}");
+        }
+    }
+
+    /// The branch-free kernel agrees with the reference segment formula for both cores,
+    /// near and far, on and beside the segment's line and at its end points.
+    #[test]
+    fn soa_kernel_matches_reference() {
+        let a = Vector3::new(0.1, -0.2, 0.05);
+        let b = Vector3::new(0.4, 0.3, -0.1);
+        let mut segs = Segments::default();
+        segs.push(&a, &b, 1.7, 0.03);
+        segs.push(&b, &(b + Vector3::new(0.0, 0.0, 0.2)), -0.6, 0.01);
+        let mut pts = Points::default();
+        let probes = [
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(0.25, 0.05, -0.02),
+            Vector3::new(0.25, 0.05, -0.025),
+            Vector3::new(3.0, -2.0, 1.0),
+            a,
+            b,
+            (a + b) * 0.5,
+        ];
+        for p in &probes {
+            pts.push(p);
+        }
+        for core in [Core::Vatistas2, Core::Scully] {
+            let mut out = Points::zeros(pts.len());
+            induce(&pts, &segs, core, &mut out);
+            for (i, p) in probes.iter().enumerate() {
+                let want = segment_velocity(p, &a, &b, 1.7, 0.03, core)
+                    + segment_velocity(p, &b, &(b + Vector3::new(0.0, 0.0, 0.2)), -0.6, 0.01, core);
+                let got = out.get(i);
+                assert!(
+                    (got - want).norm() <= 1e-12 * (1.0 + want.norm()),
+                    "{core:?} point {i}: {got} vs {want}"
+                );
+            }
+            let mut z = vec![0.0; pts.len()];
+            unit_z(&pts, &segs, 0, core, &mut z);
+            for (i, p) in probes.iter().enumerate() {
+                let want = segment_velocity(p, &a, &b, 1.0, 0.03, core).z;
+                assert!((z[i] - want).abs() <= 1e-12 * (1.0 + want.abs()));
+            }
         }
     }
 

@@ -109,7 +109,7 @@ fn serve(
                 return Err((1, e.to_string()));
             }
         };
-        let samples = revolution_samples(&res, &scaling, -1.0);
+        let samples = revolution_samples(&res, &scaling, res.wake_residual);
         if run.publish_state {
             for (st, w, c) in live_view(&res, &samples, &scaling, run.state_decimation) {
                 // Live view only: a dropped sample is fine, so errors are not fatal.

@@ -1,0 +1,1178 @@
+//! Free wake (paper section 2; CAMRAD/JA's model after Scully and Johnson): the
+//! nonuniform induced inflow over the disk from a vortex-lattice wake whose geometry
+//! is found from its own induced velocity.
+//!
+//! Elements are indexed by the azimuth psi_i = i dpsi of blade 0 when they are looked
+//! at (the "current" instant) and their age phi_j = j dpsi. The wake is periodic in
+//! psi: it is the steady-state wake of a periodic blade response.
+//!
+//! - **Near wake**: the trailed vorticity of the whole span, as straight trailers at the
+//!   radial panel edges, kept `near_wake_steps` (K_NW) steps with a large core (Johnson's
+//!   near wake of CAMRAD). Its geometry is prescribed (free stream plus the mean
+//!   inflow): over K_NW steps the distortion is small.
+//! - **Tip vortex**: beyond the near wake, the vorticity trailed outboard of the
+//!   circulation peak rolled up into one filament per blade at the tip, of strength the
+//!   peak bound circulation at the azimuth it was released (paper section 2), with a
+//!   viscous core (Vatistas n = 2 or Scully) growing with age by Squire's model;
+//!   truncated after `turns` revolutions. Rolled up at once at the tip, with its small
+//!   core, it would sit next to the tip panel and give it a downwash no lifting line
+//!   has: the near wake keeps the outboard vorticity a sheet where the blade feels it. No shed vorticity: the 2-D section theories (Theodorsen, RFA) already carry
+//!   the shed wake's lift deficiency, so a shed near wake would count it twice.
+//! - **Inboard far wake**: beyond K_NW steps the inboard trailed vorticity goes on for
+//!   the wake's whole length, lumped into `inboard_trailers` lines. They contract with
+//!   the tip vortex (its in-plane distortion scaled by r: the slipstream contracts
+//!   homothetically) and descend with the slipstream, at the axial velocity of a
+//!   uniformly loaded actuator disk's stream tube (`sheet_depth`), faster than the tip
+//!   vortex at its edge, as Landgrebe's measured sheet does. Without it the far wake
+//!   would hold only the tip vortex, of the peak strength, and overstate the inflow of
+//!   a blade whose circulation rises along the span. It is left out of the velocities
+//!   that move the tip vortex (see `node_velocities`).
+//! - **Blade inflow**: averaged over each radial panel, and over the chord with
+//!   thin-airfoil theory's weight, the
+//!   effective downwash (1/pi) integral_0^pi w (1 - cos theta) d theta (x = c (1 - cos theta)/2
+//!   from the leading edge; the weight puts a linear downwash at its 3/4-chord value, as
+//!   Pistolesi's theorem), so that a vortex passing the blade closely acts over the chord
+//!   as on a wing section, not on one point of its quarter-chord line. The panel
+//!   average does the same across the span: a trailed vortex crossing a panel induces
+//!   up- and downwash on its two sides, and a lifting line resolves no finer than its
+//!   panels.
+//! - **Geometry** (eq. 1): r_w(psi, phi) = r_b(psi - phi) + phi v_W + D(psi, phi), with
+//!   D integrated in age along each element's path by Bagai and Leishman's five-point
+//!   central difference (J. AHS 40(3), 1995), D(psi_i, phi_j) = D(psi_{i-1},
+//!   phi_{j-1}) plus dpsi/4 times the sum of v over the four corners of the cell, from
+//!   the velocity induced
+//!   at every node by the wake at the same instant
+//!   (tip vortices, near wake and bound vortices of all blades), then relaxed,
+//!   r <- r + omega (r_new - r). Relaxation rather than time marching because the model
+//!   seeks the periodic wake of a periodic response: one sweep per revolution moves
+//!   the whole wake towards it with the periodicity built in, where time marching
+//!   would need the wake's whole length in revolutions to forget its start.
+//! - **Induced velocity at the blades** (figure 3): influence coefficients, the inflow
+//!   at each collocation point per unit strength of each wake element, computed when
+//!   the geometry changes and multiplied by the circulation every revolution.
+//!
+//! In the time-domain model (section 4.3) the rotor hands the wake each revolution's
+//! circulation; the wake updates the inflow for the next one and, while the geometry
+//! or the circulation it was built with is not settled, the geometry as well. The
+//! residual of eq. 6 measures the change of the peak bound circulation between
+//! revolutions.
+
+use crate::vortex::{core_radius, induce, unit_z, Core, Points, Segments};
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+/// Lamb-Oseen constant alpha of Squire's core growth (Bhagwat & Leishman, J. Am.
+/// Helicopter Soc. 47(1), 2002).
+const OSEEN_ALPHA: f64 = 1.25643;
+
+/// a_1 of the turbulent-viscosity coefficient delta = 1 + a_1 Gamma_v / nu (Bhagwat &
+/// Leishman, J. Am. Helicopter Soc. 47(1), 2002, from tip-vortex measurements).
+const SQUIRE_A1: f64 = 6.5e-5;
+
+/// Resolution and physics of the free wake (`inflow.wake.*`), nondimensional on R
+/// and Omega.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WakeSettings {
+    /// Wake azimuth steps per revolution, 360 / dpsi.
+    pub steps: usize,
+    /// Length of the tip vortex in revolutions of age.
+    pub turns: f64,
+    /// Near-wake steps K_NW.
+    pub near_wake_steps: usize,
+    /// Initial tip-vortex core radius r_c0 / R.
+    pub tip_core: f64,
+    /// Core radius of the near-wake trailers and the bound vortices / R.
+    pub near_core: f64,
+    /// Core model of every filament.
+    pub core: Core,
+    /// Kinematic viscosity nu / (Omega R^2) of Squire's core growth; 0: no growth.
+    pub viscosity: f64,
+    /// Radial panels of the circulation and the inflow.
+    pub radial_panels: usize,
+    /// Lines of the inboard far wake (the near wake's vorticity beyond K_NW steps,
+    /// lumped radially).
+    pub inboard_trailers: usize,
+    /// Chordwise points the inflow is averaged over (thin-airfoil weighting).
+    pub chord_points: usize,
+    /// Spanwise points per panel the inflow is averaged over.
+    pub panel_points: usize,
+    /// Blade chord c / R (where the chordwise points lie).
+    pub chord: f64,
+    /// Geometry relaxation factor omega per update.
+    pub relaxation: f64,
+    /// Tolerance epsilon of eq. 6 on the peak bound circulation, Omega R^2.
+    pub circulation_tol: f64,
+    /// RMS movement of the tip-vortex nodes in one update below which the geometry is
+    /// settled, R.
+    pub geometry_tol: f64,
+    /// Most relaxation sweeps of the geometry before it is held (0: the prescribed
+    /// initial geometry throughout).
+    pub max_geometry_updates: usize,
+    /// RMS change of the peak bound circulation, since the geometry was last relaxed,
+    /// that starts a new series of sweeps, Omega R^2.
+    pub regeometry_tol: f64,
+    /// Threads of the Biot-Savart sums (0: one per core); the results do not depend
+    /// on it.
+    pub threads: usize,
+}
+
+impl Default for WakeSettings {
+    fn default() -> Self {
+        WakeSettings {
+            steps: 72,
+            turns: 3.0,
+            near_wake_steps: 4,
+            // 0.1 chord of Table 1's c = 0.055 R.
+            tip_core: 0.0055,
+            near_core: 0.05,
+            core: Core::Vatistas2,
+            // ISA sea-level 1.46e-5 m^2/s on the Bo105 scaling (44.4 rad/s, 4.91 m).
+            viscosity: 1.46e-5 / (44.4 * 4.91 * 4.91),
+            radial_panels: 15,
+            inboard_trailers: 3,
+            chord_points: 4,
+            panel_points: 3,
+            chord: 0.055,
+            relaxation: 0.5,
+            circulation_tol: 1e-4,
+            geometry_tol: 1e-3,
+            max_geometry_updates: 12,
+            regeometry_tol: 3e-3,
+            threads: 0,
+        }
+    }
+}
+
+/// What a revolution hands the wake for one blade at one wake azimuth.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BladeSample {
+    /// Bound circulation at the blade's aerodynamic stations, Omega R^2.
+    pub circulation: Vec<f64>,
+    /// Radii of those stations.
+    pub radii: Vec<f64>,
+    /// Slope of the blade's height above the hub plane, z(r) = (r - e) beta, rad.
+    pub beta: f64,
+}
+
+/// Blade-vortex miss distance at one azimuth of blade 0.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Miss {
+    /// Azimuth of blade 0, rad.
+    pub psi: f64,
+    /// Height of the closest tip vortex above the blade where it crosses the blade
+    /// in top view, R (NaN: no vortex crosses).
+    pub height: f64,
+    /// Radius of that crossing.
+    pub r: f64,
+    /// Blade that released the vortex.
+    pub blade: usize,
+    /// Its age, rad.
+    pub age: f64,
+}
+
+/// The free wake and its influence coefficients (OpenFAST's module: settings `s`,
+/// states the geometry and circulation, output the inflow).
+#[derive(Clone, Debug)]
+pub struct FreeWake {
+    s: WakeSettings,
+    nb: usize,
+    n: usize,
+    na: usize,
+    nr: usize,
+    /// Root of the blade (hub offset).
+    e: f64,
+    r_edge: Vec<f64>,
+    r_col: Vec<f64>,
+    /// Tip-vortex nodes [(b n + i)(na + 1) + j].
+    tip: Vec<Vector3<f64>>,
+    /// Bound circulation at the collocation points [(b n + i) nr + c].
+    gamma: Vec<f64>,
+    /// Blade slope beta [b n + i].
+    beta: Vec<f64>,
+    /// Peak circulations the geometry was last updated with [b n + i].
+    peak_geom: Vec<f64>,
+    /// Free stream in the hub frame (air velocity relative to the hub).
+    free: Vector3<f64>,
+    /// Mean induced inflow (down), for the near wake's convection.
+    lambda_mean: f64,
+    /// Influence of the tip vortices: row (b, i, c), column (b', release azimuth).
+    ic_tip: Vec<f64>,
+    /// Influence of the near wake: row, column (b', age step k, edge).
+    ic_nw: Vec<f64>,
+    /// Influence of the inboard far wake: row, column (b', release azimuth, line).
+    ic_far: Vec<f64>,
+    /// Influence of the other blades' bound vortices: row, column (b', c).
+    ic_bound: Vec<f64>,
+    /// Induced inflow (down) at the collocation points [(b n + i) nr + c].
+    induced: Vec<f64>,
+    /// The geometry is held (copies differencing the trim Jacobian).
+    frozen: bool,
+    /// Geometry updates done.
+    updates: usize,
+    /// RMS node movement of the last geometry update, R.
+    geometry_residual: f64,
+    /// Residual of eq. 6 at the last update, Omega R^2.
+    circulation_residual: f64,
+    /// A circulation has been received.
+    started: bool,
+    /// Relaxation sweeps left in the current series.
+    sweeps_left: usize,
+}
+
+/// What one boundary update did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WakeUpdate {
+    /// Residual of eq. 6: RMS change of the peak bound circulation, Omega R^2.
+    pub circulation_residual: f64,
+    /// RMS node movement of the geometry update, R (0: no update).
+    pub geometry_residual: f64,
+    /// The geometry was updated.
+    pub geometry_updated: bool,
+    /// Largest change of the induced inflow at a collocation point.
+    pub inflow_change: f64,
+}
+
+fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let n = xs.len();
+    if n == 0 {
+        return 0.0;
+    }
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[n - 1] {
+        return ys[n - 1];
+    }
+    let k = xs.partition_point(|&v| v <= x).clamp(1, n - 1);
+    let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+    ys[k - 1] + t * (ys[k] - ys[k - 1])
+}
+
+impl FreeWake {
+    /// A wake for `blades` blades rooted at r = e, before any circulation: the inflow
+    /// is zero until the first revolution's circulation arrives.
+    pub fn new(s: WakeSettings, blades: usize, e: f64) -> Result<Self, String> {
+        if blades == 0 {
+            return Err("the wake needs at least one blade".into());
+        }
+        if s.steps < 8 || s.turns <= 0.0 || s.radial_panels < 2 {
+            return Err(format!(
+                "wake resolution too coarse: {} steps, {} turns, {} radial panels",
+                s.steps, s.turns, s.radial_panels
+            ));
+        }
+        if !(s.tip_core > 0.0 && s.near_core > 0.0) {
+            return Err("wake core radii must be positive".into());
+        }
+        if s.chord_points == 0
+            || s.panel_points == 0
+            || s.inboard_trailers == 0
+            || s.inboard_trailers > s.radial_panels + 1
+        {
+            return Err(format!(
+                "wake needs at least one chordwise point and 1..={} inboard trailers",
+                s.radial_panels + 1
+            ));
+        }
+        let n = s.steps;
+        let na = ((s.turns * n as f64).round() as usize).max(1);
+        let nr = s.radial_panels;
+        // Equal panels. Panels that shrink towards the tip put a collocation point so
+        // close to the tip vortex's start that the circulation loop's gain there,
+        // a b / (4 pi d) at a distance d, exceeds one and the revolution-by-revolution
+        // loop oscillates; equal panels keep d = dr / 2.
+        let r_edge: Vec<f64> = (0..=nr)
+            .map(|k| e + (1.0 - e) * k as f64 / nr as f64)
+            .collect();
+        let r_col = (0..nr).map(|k| 0.5 * (r_edge[k] + r_edge[k + 1])).collect();
+        let rows = blades * n * nr;
+        let k1 = s.near_wake_steps + 1;
+        Ok(FreeWake {
+            nb: blades,
+            n,
+            na,
+            nr,
+            e,
+            r_edge,
+            r_col,
+            tip: vec![Vector3::zeros(); blades * n * (na + 1)],
+            gamma: vec![0.0; rows],
+            beta: vec![0.0; blades * n],
+            peak_geom: vec![0.0; blades * n],
+            free: Vector3::zeros(),
+            lambda_mean: 0.0,
+            ic_tip: vec![0.0; rows * blades * n],
+            ic_nw: vec![0.0; rows * blades * k1 * (nr + 1)],
+            ic_far: vec![0.0; rows * blades * n * s.inboard_trailers],
+            ic_bound: vec![0.0; rows * blades * nr],
+            induced: vec![0.0; rows],
+            frozen: false,
+            updates: 0,
+            geometry_residual: f64::INFINITY,
+            circulation_residual: f64::INFINITY,
+            started: false,
+            sweeps_left: s.max_geometry_updates,
+            s,
+        })
+    }
+
+    /// Settings.
+    pub fn settings(&self) -> &WakeSettings {
+        &self.s
+    }
+
+    /// Wake azimuth steps per revolution.
+    pub fn steps(&self) -> usize {
+        self.n
+    }
+
+    /// Age steps of the tip vortex.
+    pub fn age_steps(&self) -> usize {
+        self.na
+    }
+
+    /// Radial collocation points.
+    pub fn radii(&self) -> &[f64] {
+        &self.r_col
+    }
+
+    /// Radial panel edges (where the near wake trails).
+    pub fn edges(&self) -> &[f64] {
+        &self.r_edge
+    }
+
+    /// Hold the geometry (and its influence coefficients) from now on.
+    pub fn freeze(&mut self) {
+        self.frozen = true;
+    }
+
+    /// Geometry updates so far.
+    pub fn geometry_updates(&self) -> usize {
+        self.updates
+    }
+
+    /// A circulation has been received: the inflow is the wake's.
+    pub fn started(&self) -> bool {
+        self.started
+    }
+
+    /// Residual of eq. 6 at the last update.
+    pub fn circulation_residual(&self) -> f64 {
+        self.circulation_residual
+    }
+
+    /// RMS node movement of the last geometry update.
+    pub fn geometry_residual(&self) -> f64 {
+        self.geometry_residual
+    }
+
+    fn wrap(&self, i: isize) -> usize {
+        i.rem_euclid(self.n as isize) as usize
+    }
+
+    fn psi(&self, b: usize, i: usize) -> f64 {
+        2.0 * PI * (i as f64 / self.n as f64 + b as f64 / self.nb as f64)
+    }
+
+    fn dpsi(&self) -> f64 {
+        2.0 * PI / self.n as f64
+    }
+
+    fn node(&self, b: usize, i: usize, j: usize) -> usize {
+        (b * self.n + i) * (self.na + 1) + j
+    }
+
+    /// Bound circulation of blade b at wake azimuth i, collocation c.
+    pub fn circulation(&self, b: usize, i: usize, c: usize) -> f64 {
+        self.gamma[(b * self.n + i) * self.nr + c]
+    }
+
+    /// Induced inflow (down) of blade b at wake azimuth i, collocation c.
+    pub fn inflow(&self, b: usize, i: usize, c: usize) -> f64 {
+        self.induced[(b * self.n + i) * self.nr + c]
+    }
+
+    /// Induced inflow (down) along blade b at wake azimuth i, one value per
+    /// collocation point (`radii`).
+    pub fn inflow_row(&self, b: usize, i: usize) -> &[f64] {
+        let k = (b * self.n + i) * self.nr;
+        &self.induced[k..k + self.nr]
+    }
+
+    /// Peak bound circulation (largest in magnitude, signed) of blade b at azimuth i,
+    /// and its collocation index.
+    fn peak(&self, b: usize, i: usize) -> (f64, usize) {
+        let row = &self.gamma[(b * self.n + i) * self.nr..(b * self.n + i + 1) * self.nr];
+        let mut best = (0.0f64, self.nr - 1);
+        for (c, &g) in row.iter().enumerate() {
+            if g.abs() > best.0.abs() {
+                best = (g, c);
+            }
+        }
+        best
+    }
+
+    /// Strength of the near-wake trailer at edge k of blade b released at azimuth i,
+    /// Gamma_{k-1} - Gamma_k with Gamma = 0 off the blade (Helmholtz at the edge).
+    fn trailed(&self, b: usize, i: usize, k: usize) -> f64 {
+        let g = |c: isize| {
+            if c < 0 || c as usize >= self.nr {
+                0.0
+            } else {
+                self.circulation(b, i, c as usize)
+            }
+        };
+        g(k as isize - 1) - g(k as isize)
+    }
+
+    /// Edges lumped into inboard far-wake line g: an equal share of the edges.
+    fn far_edges(&self, g: usize) -> std::ops::Range<usize> {
+        let (ne, nf) = (self.nr + 1, self.s.inboard_trailers);
+        g * ne / nf..(g + 1) * ne / nf
+    }
+
+    /// Radius of inboard far-wake line g: the mean of its edges.
+    fn far_radius(&self, g: usize) -> f64 {
+        let e = self.far_edges(g);
+        let n = e.len() as f64;
+        e.map(|k| self.r_edge[k]).sum::<f64>() / n
+    }
+
+    /// Strength of inboard far-wake line g of blade b released at azimuth i: the
+    /// trailed vorticity of its edges inboard of the peak (outboard of it, the
+    /// vorticity has rolled up into the tip vortex).
+    fn far_strength(&self, b: usize, i: usize, g: usize) -> f64 {
+        let (_, p) = self.peak(b, i);
+        self.far_edges(g)
+            .filter(|&k| k <= p)
+            .map(|k| self.trailed(b, i, k))
+            .sum()
+    }
+
+    /// Point of blade b's quarter-chord line at radius r at wake azimuth i (hub frame,
+    /// x aft, y starboard, z up).
+    fn blade_point(&self, b: usize, i: usize, r: f64) -> Vector3<f64> {
+        let (s, c) = self.psi(b, i).sin_cos();
+        Vector3::new(r * c, r * s, (r - self.e) * self.beta[b * self.n + i])
+    }
+
+    /// Undistorted tip-vortex node (eq. 1 without D).
+    fn undistorted(&self, b: usize, i: usize, j: usize) -> Vector3<f64> {
+        let born = self.wrap(i as isize - j as isize);
+        self.blade_point(b, born, 1.0) + self.free * (j as f64 * self.dpsi())
+    }
+
+    /// Core radius of a tip-vortex segment of circulation gamma at age phi (Squire).
+    fn tip_core(&self, gamma: f64, phi: f64) -> f64 {
+        let nu = self.s.viscosity;
+        let growth = if nu > 0.0 {
+            4.0 * OSEEN_ALPHA * (nu + SQUIRE_A1 * gamma.abs())
+        } else {
+            0.0
+        };
+        core_radius(self.s.tip_core, growth, phi)
+    }
+
+    /// Depth below its release point of the inboard wake sheet at each age step, R:
+    /// dz/dphi = lambda (1 + z / sqrt(1 + z^2)), the axial velocity in the slipstream
+    /// of a uniformly loaded actuator disk at depth z (Johnson, "Helicopter Theory",
+    /// 1980, sec. 2.4: lambda at the disk, 2 lambda far below), with lambda the mean
+    /// induced inflow. Midpoint rule, four substeps per age step.
+    fn sheet_depth(&self) -> Vec<f64> {
+        let lam = self.lambda_mean.max(0.0);
+        let f = |z: f64| lam * (1.0 + z / (1.0 + z * z).sqrt());
+        let h = 0.25 * self.dpsi();
+        let mut z = 0.0;
+        let mut out = Vec::with_capacity(self.na + 2);
+        out.push(0.0);
+        for _ in 0..=self.na {
+            for _ in 0..4 {
+                z += h * f(z + 0.5 * h * f(z));
+            }
+            out.push(z);
+        }
+        out
+    }
+
+    /// Tip-vortex node j of blade b at wake azimuth i.
+    pub fn tip_node(&self, b: usize, i: usize, j: usize) -> Vector3<f64> {
+        self.tip[self.node(b, i, j)]
+    }
+
+    /// Source segments at instant i: tip vortices, near wake, and (if `bound`) the
+    /// bound vortices of all blades. Also returns what each is: (kind, blade, index,
+    /// age or edge) for the influence coefficients.
+    fn sources(&self, i: usize, blade_side: bool, segs: &mut Segments, tags: &mut Vec<Tag>) {
+        segs.clear();
+        tags.clear();
+        let dpsi = self.dpsi();
+        let depth = self.sheet_depth();
+        let first_tip = self.s.near_wake_steps.min(self.na);
+        for b in 0..self.nb {
+            for j in first_tip..self.na {
+                let g0 = self.peak(b, self.wrap(i as isize - j as isize)).0;
+                let g1 = self.peak(b, self.wrap(i as isize - j as isize - 1)).0;
+                let g = 0.5 * (g0 + g1);
+                let rc = self.tip_core(g, (j as f64 + 0.5) * dpsi);
+                segs.push(
+                    &self.tip[self.node(b, i, j)],
+                    &self.tip[self.node(b, i, j + 1)],
+                    g,
+                    rc,
+                );
+                tags.push(Tag::Tip { b, j });
+            }
+            for k in 0..=self.nr {
+                let r = self.r_edge[k];
+                for j in 0..self.s.near_wake_steps {
+                    let born0 = self.wrap(i as isize - j as isize);
+                    let born1 = self.wrap(i as isize - j as isize - 1);
+                    let sheet = |j: usize| self.free * (j as f64 * dpsi) - Vector3::z() * depth[j];
+                    let a = self.blade_point(b, born0, r) + sheet(j);
+                    let c = self.blade_point(b, born1, r) + sheet(j + 1);
+                    let g = 0.5 * (self.trailed(b, born0, k) + self.trailed(b, born1, k));
+                    segs.push(&a, &c, g, self.s.near_core);
+                    tags.push(Tag::Near { b, j, k });
+                }
+            }
+            if blade_side {
+                let nf = self.s.inboard_trailers;
+                for g in 0..nf {
+                    let r = self.far_radius(g);
+                    for j in self.s.near_wake_steps..self.na {
+                        // The inboard sheet rides inside the slipstream the tip
+                        // vortex bounds: it takes, scaled by r, the tip's in-plane
+                        // distortion, so it contracts with the wake (a stream tube
+                        // contracts homothetically), and it descends with the
+                        // slipstream (`sheet_depth`), faster than the tip vortex at
+                        // its edge, as Landgrebe's measured sheet does.
+                        let at = |j: usize| {
+                            let born = self.wrap(i as isize - j as isize);
+                            let k = self.node(b, i, j);
+                            let d = self.tip[k] - self.undistorted(b, i, j);
+                            self.blade_point(b, born, r)
+                                + self.free * (j as f64 * dpsi)
+                                + Vector3::new(r * d.x, r * d.y, -depth[j])
+                        };
+                        let born0 = self.wrap(i as isize - j as isize);
+                        let born1 = self.wrap(i as isize - j as isize - 1);
+                        let g0 = self.far_strength(b, born0, g);
+                        let g1 = self.far_strength(b, born1, g);
+                        segs.push(&at(j), &at(j + 1), 0.5 * (g0 + g1), self.s.near_core);
+                        tags.push(Tag::Far { b, j, g });
+                    }
+                }
+            }
+            {
+                for c in 0..self.nr {
+                    let a = self.blade_point(b, i, self.r_edge[c]);
+                    let d = self.blade_point(b, i, self.r_edge[c + 1]);
+                    segs.push(&a, &d, self.circulation(b, i, c), self.s.near_core);
+                    tags.push(Tag::Bound { b, c });
+                }
+            }
+        }
+    }
+
+    /// Take one revolution's blade samples `samples[b][i]` (one per wake azimuth),
+    /// update the circulation, if needed the geometry and its influence coefficients,
+    /// and the induced inflow, relaxed by `relax`. `free` is the free stream in the
+    /// hub frame and `lambda0` the momentum inflow that sets the first geometry.
+    pub fn update(
+        &mut self,
+        samples: &[Vec<BladeSample>],
+        free: Vector3<f64>,
+        lambda0: f64,
+        relax: f64,
+    ) -> Result<WakeUpdate, String> {
+        if samples.len() != self.nb || samples.iter().any(|s| s.len() != self.n) {
+            return Err(format!(
+                "wake update needs {} blades x {} azimuths of samples",
+                self.nb, self.n
+            ));
+        }
+        let old_peaks: Vec<f64> = (0..self.nb * self.n)
+            .map(|k| self.peak(k / self.n, k % self.n).0)
+            .collect();
+        for (b, row) in samples.iter().enumerate() {
+            for (i, smp) in row.iter().enumerate() {
+                self.beta[b * self.n + i] = smp.beta;
+                for c in 0..self.nr {
+                    self.gamma[(b * self.n + i) * self.nr + c] =
+                        interp(&smp.radii, &smp.circulation, self.r_col[c]);
+                }
+            }
+        }
+        if let Some(bad) = self.gamma.iter().position(|g| !g.is_finite()) {
+            return Err(format!(
+                "free wake: bound circulation not finite at blade {}, wake azimuth {}",
+                bad / (self.n * self.nr),
+                (bad / self.nr) % self.n
+            ));
+        }
+        self.free = free;
+        let rms = |a: &[f64], f: &dyn Fn(usize) -> f64| {
+            (a.iter()
+                .enumerate()
+                .map(|(k, x)| (x - f(k)).powi(2))
+                .sum::<f64>()
+                / a.len() as f64)
+                .sqrt()
+        };
+        let circulation_residual = rms(&old_peaks, &|k| self.peak(k / self.n, k % self.n).0);
+        self.circulation_residual = circulation_residual;
+        let mut out = WakeUpdate {
+            circulation_residual,
+            ..Default::default()
+        };
+        if !self.started {
+            self.lambda_mean = lambda0;
+            self.initial_geometry(lambda0);
+        }
+        // Why the sweeps stop: in forward flight the lateral edges of the wake roll up
+        // into tangles that move from sweep to sweep without settling (a relaxed wake
+        // is chaotic there), while the inflow at the blades changes little; so the
+        // geometry is held after a fixed number of sweeps, and relaxed again only when
+        // the circulation it was built with has moved.
+        if rms(&self.peak_geom, &|k| self.peak(k / self.n, k % self.n).0) > self.s.regeometry_tol {
+            self.sweeps_left = self.s.max_geometry_updates;
+        }
+        let unsettled = self.geometry_residual > self.s.geometry_tol;
+        if !self.frozen && (!self.started || (self.sweeps_left > 0 && unsettled)) {
+            if self.started {
+                self.sweeps_left -= 1;
+                out.geometry_residual = self.relax_geometry()?;
+                self.geometry_residual = out.geometry_residual;
+            }
+            self.peak_geom = (0..self.nb * self.n)
+                .map(|k| self.peak(k / self.n, k % self.n).0)
+                .collect();
+            self.influence_coefficients();
+            out.geometry_updated = true;
+            self.updates += 1;
+        }
+        let target = self.evaluate();
+        let w = if self.started { relax } else { 1.0 };
+        let mut change: f64 = 0.0;
+        for (l, t) in self.induced.iter_mut().zip(&target) {
+            let d = w * (t - *l);
+            change = change.max(d.abs());
+            *l += d;
+        }
+        out.inflow_change = change;
+        self.lambda_mean = self.mean_inflow();
+        self.started = true;
+        Ok(out)
+    }
+
+    /// The first geometry: eq. 1 with the distortion of a uniform descent at the
+    /// momentum inflow, D = -phi lambda0 z.
+    fn initial_geometry(&mut self, lambda0: f64) {
+        let dpsi = self.dpsi();
+        for b in 0..self.nb {
+            for i in 0..self.n {
+                for j in 0..=self.na {
+                    let p = self.undistorted(b, i, j) - Vector3::z() * (lambda0 * j as f64 * dpsi);
+                    let k = self.node(b, i, j);
+                    self.tip[k] = p;
+                }
+            }
+        }
+    }
+
+    /// Velocity induced at every tip-vortex node by the wake at its instant.
+    fn node_velocities(&self) -> Vec<Vector3<f64>> {
+        let per_instant = par_map(self.n, self.s.threads, |i| {
+            let mut segs = Segments::default();
+            let mut tags = Vec::new();
+            // The inboard far wake is left out of the node velocities: with
+            // it the forward-flight geometry kept moving from sweep to sweep and
+            // the sums cost three times as much (hover contraction is better with
+            // it: 0.84 R against 0.75 R at one turn of age; Landgrebe 0.82).
+            self.sources(i, false, &mut segs, &mut tags);
+            let mut pts = Points::default();
+            for b in 0..self.nb {
+                for j in 0..=self.na {
+                    pts.push(&self.tip[self.node(b, i, j)]);
+                }
+            }
+            let mut v = Points::zeros(pts.len());
+            induce(&pts, &segs, self.s.core, &mut v);
+            v
+        });
+        let mut vel = vec![Vector3::zeros(); self.tip.len()];
+        for (i, v) in per_instant.iter().enumerate() {
+            for b in 0..self.nb {
+                for j in 0..=self.na {
+                    vel[self.node(b, i, j)] = v.get(b * (self.na + 1) + j);
+                }
+            }
+        }
+        vel
+    }
+
+    /// One relaxation sweep of eq. 1; returns the RMS node movement.
+    fn relax_geometry(&mut self) -> Result<f64, String> {
+        let vel = self.node_velocities();
+        let h = self.dpsi();
+        let mut d = vec![Vector3::zeros(); self.tip.len()];
+        for j in 1..=self.na {
+            for b in 0..self.nb {
+                for i in 0..self.n {
+                    let im = self.wrap(i as isize - 1);
+                    let prev = self.node(b, im, j - 1);
+                    let k = self.node(b, i, j);
+                    // Bagai & Leishman's five-point central difference about
+                    // (i - 1/2, j - 1/2): the velocity averaged over the cell's four
+                    // corners, which damps the saw-tooth modes that the two-point
+                    // trapezoid along the characteristic lets grow.
+                    let v =
+                        vel[prev] + vel[k] + vel[self.node(b, im, j)] + vel[self.node(b, i, j - 1)];
+                    d[k] = d[prev] + v * (0.25 * h);
+                }
+            }
+        }
+        let w = self.s.relaxation;
+        let mut sum = 0.0;
+        for b in 0..self.nb {
+            for i in 0..self.n {
+                for j in 0..=self.na {
+                    let k = self.node(b, i, j);
+                    let target = self.undistorted(b, i, j) + d[k];
+                    let step = (target - self.tip[k]) * w;
+                    sum += step.norm_squared();
+                    self.tip[k] += step;
+                }
+            }
+        }
+        let res = (sum / self.tip.len() as f64).sqrt();
+        if !res.is_finite() {
+            return Err("free wake geometry diverged (non-finite node)".into());
+        }
+        Ok(res)
+    }
+
+    fn cols_tip(&self) -> usize {
+        self.nb * self.n
+    }
+
+    fn cols_nw(&self) -> usize {
+        self.nb * (self.s.near_wake_steps + 1) * (self.nr + 1)
+    }
+
+    fn cols_far(&self) -> usize {
+        self.nb * self.n * self.s.inboard_trailers
+    }
+
+    fn cols_bound(&self) -> usize {
+        self.nb * self.nr
+    }
+
+    /// Points of the panel-and-chord average: fraction of the panel span, offset ahead
+    /// of the quarter chord (R), and weight (1 - cos theta_k) / (N M) at the midpoints
+    /// theta_k of N equal steps in theta and M equal parts of the panel.
+    fn chord_stations(&self) -> Vec<(f64, f64, f64)> {
+        let (n, m) = (self.s.chord_points, self.s.panel_points);
+        let mut out = Vec::with_capacity(n * m);
+        for q in 0..m {
+            // Fraction of the panel from its inboard edge (midpoints of m equal parts).
+            let f = (q as f64 + 0.5) / m as f64;
+            for k in 0..n {
+                let th = (k as f64 + 0.5) * PI / n as f64;
+                let x = 0.5 * (1.0 - th.cos()); // x / c from the leading edge
+                out.push((
+                    f,
+                    self.s.chord * (0.25 - x),
+                    (1.0 - th.cos()) / (n * m) as f64,
+                ));
+            }
+        }
+        out
+    }
+
+    /// Influence coefficients of the current geometry: inflow (down) at every
+    /// collocation point, chord-averaged, per unit strength of every wake element.
+    /// Each instant's rows are computed apart (in parallel), then put in place.
+    fn influence_coefficients(&mut self) {
+        let (ct, cn, cf, cb) = (
+            self.cols_tip(),
+            self.cols_nw(),
+            self.cols_far(),
+            self.cols_bound(),
+        );
+        let blocks = par_map(self.n, self.s.threads, |i| self.ic_instant(i));
+        for (i, blk) in blocks.into_iter().enumerate() {
+            for b in 0..self.nb {
+                for c in 0..self.nr {
+                    let row = (b * self.n + i) * self.nr + c;
+                    let local = b * self.nr + c;
+                    self.ic_tip[row * ct..(row + 1) * ct]
+                        .copy_from_slice(&blk.tip[local * ct..(local + 1) * ct]);
+                    self.ic_nw[row * cn..(row + 1) * cn]
+                        .copy_from_slice(&blk.nw[local * cn..(local + 1) * cn]);
+                    self.ic_far[row * cf..(row + 1) * cf]
+                        .copy_from_slice(&blk.far[local * cf..(local + 1) * cf]);
+                    self.ic_bound[row * cb..(row + 1) * cb]
+                        .copy_from_slice(&blk.bound[local * cb..(local + 1) * cb]);
+                }
+            }
+        }
+    }
+
+    /// The influence-coefficient rows of instant i, local row b nr + c.
+    fn ic_instant(&self, i: usize) -> IcBlock {
+        let (ct, cn, cf, cb) = (
+            self.cols_tip(),
+            self.cols_nw(),
+            self.cols_far(),
+            self.cols_bound(),
+        );
+        let k1 = self.s.near_wake_steps + 1;
+        let nf = self.s.inboard_trailers;
+        let rows = self.nb * self.nr;
+        let mut blk = IcBlock {
+            tip: vec![0.0; rows * ct],
+            nw: vec![0.0; rows * cn],
+            far: vec![0.0; rows * cf],
+            bound: vec![0.0; rows * cb],
+        };
+        let chord = self.chord_stations();
+        let nc = chord.len();
+        let mut segs = Segments::default();
+        let mut tags = Vec::new();
+        let mut pts = Points::default();
+        let mut unit = vec![0.0; rows * nc];
+        self.sources(i, true, &mut segs, &mut tags);
+        for b in 0..self.nb {
+            let (s, c) = self.psi(b, i).sin_cos();
+            let ahead = Vector3::new(-s, c, 0.0);
+            for k in 0..self.nr {
+                let (r0, r1) = (self.r_edge[k], self.r_edge[k + 1]);
+                for &(f, dx, _) in &chord {
+                    let q = self.blade_point(b, i, r0 + f * (r1 - r0));
+                    pts.push(&(q + ahead * dx));
+                }
+            }
+        }
+        let n = self.n as isize;
+        let born = |j: usize| (i as isize - j as isize).rem_euclid(n) as usize;
+        for (sg, tag) in tags.iter().enumerate() {
+            unit_z(&pts, &segs, sg, self.s.core, &mut unit);
+            for (p, &u) in unit.iter().enumerate() {
+                let row = p / nc;
+                let b = row / self.nr;
+                let lam = -u * chord[p % nc].2;
+                match *tag {
+                    Tag::Tip { b: bs, j } => {
+                        blk.tip[row * ct + bs * self.n + born(j)] += 0.5 * lam;
+                        blk.tip[row * ct + bs * self.n + born(j + 1)] += 0.5 * lam;
+                    }
+                    Tag::Near { b: bs, j, k } => {
+                        blk.nw[row * cn + (bs * k1 + j) * (self.nr + 1) + k] += 0.5 * lam;
+                        blk.nw[row * cn + (bs * k1 + j + 1) * (self.nr + 1) + k] += 0.5 * lam;
+                    }
+                    Tag::Far { b: bs, j, g } => {
+                        blk.far[row * cf + (bs * self.n + born(j)) * nf + g] += 0.5 * lam;
+                        blk.far[row * cf + (bs * self.n + born(j + 1)) * nf + g] += 0.5 * lam;
+                    }
+                    Tag::Bound { b: bs, c: cs } => {
+                        // The 2-D section theory already holds the blade's own bound
+                        // vortex.
+                        if bs != b {
+                            blk.bound[row * cb + bs * self.nr + cs] += lam;
+                        }
+                    }
+                }
+            }
+        }
+        blk
+    }
+
+    /// Induced inflow at the collocation points: influence coefficients times the
+    /// current circulation.
+    fn evaluate(&self) -> Vec<f64> {
+        let (ct, cn, cf, cb) = (
+            self.cols_tip(),
+            self.cols_nw(),
+            self.cols_far(),
+            self.cols_bound(),
+        );
+        let k1 = self.s.near_wake_steps + 1;
+        let nf = self.s.inboard_trailers;
+        let peaks: Vec<f64> = (0..ct)
+            .map(|k| self.peak(k / self.n, k % self.n).0)
+            .collect();
+        let far: Vec<f64> = (0..cf)
+            .map(|k| self.far_strength(k / (self.n * nf), (k / nf) % self.n, k % nf))
+            .collect();
+        let mut out = vec![0.0; self.induced.len()];
+        let mut nw = vec![0.0; cn];
+        let mut bd = vec![0.0; cb];
+        let dot = |m: &[f64], v: &[f64]| m.iter().zip(v).map(|(a, b)| a * b).sum::<f64>();
+        for i in 0..self.n {
+            for bs in 0..self.nb {
+                for j in 0..k1 {
+                    let born = self.wrap(i as isize - j as isize);
+                    for k in 0..=self.nr {
+                        nw[(bs * k1 + j) * (self.nr + 1) + k] = self.trailed(bs, born, k);
+                    }
+                }
+                for c in 0..self.nr {
+                    bd[bs * self.nr + c] = self.circulation(bs, i, c);
+                }
+            }
+            for b in 0..self.nb {
+                for c in 0..self.nr {
+                    let row = (b * self.n + i) * self.nr + c;
+                    out[row] = dot(&self.ic_tip[row * ct..(row + 1) * ct], &peaks)
+                        + dot(&self.ic_nw[row * cn..(row + 1) * cn], &nw)
+                        + dot(&self.ic_far[row * cf..(row + 1) * cf], &far)
+                        + dot(&self.ic_bound[row * cb..(row + 1) * cb], &bd);
+                }
+            }
+        }
+        out
+    }
+
+    /// Area-weighted mean induced inflow over the blades' annulus e..1 (all blades and
+    /// azimuths).
+    pub fn mean_inflow(&self) -> f64 {
+        let mut num = 0.0;
+        let mut den = 0.0;
+        for row in 0..self.nb * self.n {
+            for c in 0..self.nr {
+                let da = self.r_col[c] * (self.r_edge[c + 1] - self.r_edge[c]);
+                num += self.induced[row * self.nr + c] * da;
+                den += da;
+            }
+        }
+        num / den
+    }
+
+    /// Least-squares fit of the induced inflow over the disk to the linear form
+    /// lambda_0 (1 + k_x r cos psi + k_y r sin psi), area-weighted; returns
+    /// (lambda_0, k_x, k_y).
+    pub fn linear_fit(&self) -> (f64, f64, f64) {
+        let mut a = nalgebra::Matrix3::<f64>::zeros();
+        let mut rhs = Vector3::zeros();
+        for b in 0..self.nb {
+            for i in 0..self.n {
+                let (s, c) = self.psi(b, i).sin_cos();
+                for k in 0..self.nr {
+                    let r = self.r_col[k];
+                    let w = r * (self.r_edge[k + 1] - self.r_edge[k]);
+                    let f = Vector3::new(1.0, r * c, r * s);
+                    a += f * f.transpose() * w;
+                    rhs += f * (w * self.inflow(b, i, k));
+                }
+            }
+        }
+        let x = a.lu().solve(&rhs).unwrap_or_else(Vector3::zeros);
+        if x[0].abs() < 1e-300 {
+            return (0.0, 0.0, 0.0);
+        }
+        (x[0], x[1] / x[0], x[2] / x[0])
+    }
+
+    /// Blade-vortex miss distance along the outer blade (r >= `r_min`) of blade 0 at
+    /// every wake azimuth: the tip vortex that crosses the blade in top view closest
+    /// in height. The releasing blade's own vortex counts from half a revolution of age
+    /// (younger, it trails straight behind the tip it left).
+    pub fn miss_distance(&self, r_min: f64) -> Vec<Miss> {
+        let mut out = Vec::with_capacity(self.n);
+        for i in 0..self.n {
+            let (s, c) = self.psi(0, i).sin_cos();
+            let dir = [c, s];
+            let mut best = Miss {
+                psi: self.psi(0, i),
+                height: f64::NAN,
+                r: f64::NAN,
+                blade: 0,
+                age: f64::NAN,
+            };
+            for b in 0..self.nb {
+                for j in self.s.near_wake_steps.min(self.na)..self.na {
+                    if b == 0 && (j as f64) < 0.5 * self.n as f64 {
+                        continue;
+                    }
+                    let p = self.tip[self.node(b, i, j)];
+                    let q = self.tip[self.node(b, i, j + 1)];
+                    // Solve p + t (q - p) = r dir in the plane.
+                    let d = [q.x - p.x, q.y - p.y];
+                    let det = d[0] * (-dir[1]) - d[1] * (-dir[0]);
+                    if det.abs() < 1e-14 {
+                        continue;
+                    }
+                    let t = ((-p.x) * (-dir[1]) - (-p.y) * (-dir[0])) / det;
+                    let r = (d[0] * (-p.y) - d[1] * (-p.x)) / det;
+                    if !(0.0..=1.0).contains(&t) || r < r_min || r > 1.0 {
+                        continue;
+                    }
+                    let zv = p.z + t * (q.z - p.z);
+                    let h = zv - (r - self.e) * self.beta[i];
+                    if best.height.is_nan() || h.abs() < best.height.abs() {
+                        best.height = h;
+                        best.r = r;
+                        best.blade = b;
+                        best.age = (j as f64 + t) * self.dpsi();
+                    }
+                }
+            }
+            out.push(best);
+        }
+        out
+    }
+    /// Shortest distance from the tip of blade 0 to a tip vortex at every wake
+    /// azimuth, R, with the vortex's height above the tip at the closest point
+    /// (positive: above). As in `miss_distance`, the blade's own vortex counts from
+    /// half a revolution of age. This is the blade-vortex distance the paper's last
+    /// conclusion asks the objective function to know.
+    pub fn tip_miss_distance(&self) -> Vec<(f64, f64)> {
+        (0..self.n)
+            .map(|i| {
+                let tip = self.blade_point(0, i, 1.0);
+                let mut best = (f64::INFINITY, f64::NAN);
+                for b in 0..self.nb {
+                    for j in self.s.near_wake_steps.min(self.na)..self.na {
+                        if b == 0 && (j as f64) < 0.5 * self.n as f64 {
+                            continue;
+                        }
+                        let p = self.tip[self.node(b, i, j)];
+                        let d = self.tip[self.node(b, i, j + 1)] - p;
+                        let t = ((tip - p).dot(&d) / d.norm_squared().max(1e-300)).clamp(0.0, 1.0);
+                        let q = p + d * t;
+                        let dist = (q - tip).norm();
+                        if dist < best.0 {
+                            best = (dist, q.z - tip.z);
+                        }
+                    }
+                }
+                best
+            })
+            .collect()
+    }
+
+    /// Peak bound circulation (largest in magnitude, signed) of blade b at wake
+    /// azimuth i, Omega R^2: the tip vortex's strength.
+    pub fn peak_circulation(&self, b: usize, i: usize) -> f64 {
+        self.peak(b, i).0
+    }
+}
+
+/// Influence-coefficient rows of one instant (row b nr + c).
+struct IcBlock {
+    tip: Vec<f64>,
+    nw: Vec<f64>,
+    far: Vec<f64>,
+    bound: Vec<f64>,
+}
+
+/// `f(0..n)` in order, on `threads` threads (0: one per core). Each item is computed
+/// by one thread alone, so the results do not depend on the thread count.
+fn par_map<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let t = if threads == 0 {
+        std::thread::available_parallelism()
+            .map(|x| x.get())
+            .unwrap_or(1)
+    } else {
+        threads
+    }
+    .clamp(1, n.max(1));
+    if t == 1 {
+        return (0..n).map(f).collect();
+    }
+    let chunk = n.div_ceil(t);
+    let f = &f;
+    std::thread::scope(|sc| {
+        let handles: Vec<_> = (0..t)
+            .map(|k| {
+                sc.spawn(move || {
+                    (k * chunk..((k + 1) * chunk).min(n))
+                        .map(f)
+                        .collect::<Vec<T>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
+}
+
+/// What a source segment is, for the influence coefficients.
+#[derive(Clone, Copy, Debug)]
+enum Tag {
+    /// Tip-vortex segment of blade b between ages j and j + 1.
+    Tip { b: usize, j: usize },
+    /// Near-wake trailer of blade b at edge k between ages j and j + 1.
+    Near { b: usize, j: usize, k: usize },
+    /// Bound vortex of blade b on panel c.
+    Bound { b: usize, c: usize },
+    /// Inboard far-wake line g of blade b between ages j and j + 1.
+    Far { b: usize, j: usize, g: usize },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn samples(
+        nb: usize,
+        n: usize,
+        radii: &[f64],
+        gamma: impl Fn(f64) -> f64,
+    ) -> Vec<Vec<BladeSample>> {
+        (0..nb)
+            .map(|_| {
+                (0..n)
+                    .map(|_| BladeSample {
+                        circulation: radii.iter().map(|&r| gamma(r)).collect(),
+                        radii: radii.to_vec(),
+                        beta: 0.0,
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The wake conserves circulation (Helmholtz): the near wake's trailers sum to zero
+    /// over the span, and the inboard far wake's to minus the peak, the tip vortex's.
+    #[test]
+    fn trailed_vorticity_balances_the_tip_vortex() {
+        let mut w = FreeWake::new(WakeSettings::default(), 2, 0.1).unwrap();
+        let radii: Vec<f64> = (0..30).map(|k| 0.1 + 0.9 * k as f64 / 29.0).collect();
+        let s = samples(2, 72, &radii, |r| 0.01 * r * (1.0 - r).sqrt());
+        w.update(&s, Vector3::new(0.1, 0.0, -0.01), 0.05, 1.0)
+            .unwrap();
+        let (peak, p) = w.peak(0, 3);
+        let sum: f64 = (0..=w.nr).map(|k| w.trailed(0, 3, k)).sum();
+        assert!(sum.abs() < 1e-15, "{sum}");
+        let far: f64 = (0..w.s.inboard_trailers)
+            .map(|g| w.far_strength(0, 3, g))
+            .sum();
+        assert!((far + peak).abs() < 1e-15, "{far} vs {peak}");
+        assert!(p < w.nr - 1 && peak > 0.0);
+    }
+
+    /// Prescribed helical wake in hover: a blade-fixed circulation gives inflow down
+    /// over the disk, larger towards the tip vortex, and identical on identical blades.
+    #[test]
+    fn hover_inflow_is_downward_and_blade_periodic() {
+        let mut w = FreeWake::new(WakeSettings::default(), 4, 0.0).unwrap();
+        let radii: Vec<f64> = (0..30).map(|k| 0.05 + 0.95 * k as f64 / 29.0).collect();
+        let s = samples(4, 72, &radii, |r| 0.012 * r);
+        w.update(&s, Vector3::zeros(), 0.05, 1.0).unwrap();
+        let l = w.mean_inflow();
+        assert!(l > 0.0, "{l}");
+        for b in 1..4 {
+            for c in 0..w.nr {
+                let (a, d) = (w.inflow(0, 0, c), w.inflow(b, 18 * (4 - b) % 72, c));
+                assert!(
+                    (a - d).abs() < 1e-9 * a.abs().max(1e-9),
+                    "blade {b}: {a} {d}"
+                );
+            }
+        }
+    }
+}
