@@ -17,13 +17,14 @@ use std::time::Instant;
 
 /// Add/multiply operations per interaction in the inner loop of `vortex::kernel` and
 /// `induce`, counted from the code: r1, r2 (6), r1 x r2 (9), |c|^2 (5), |r1|, |r2|
-/// (5 + 5), the two dot products and their difference (11), the Vatistas denominator
-/// (2; rc^4 l^4 is per segment), c k (3), Gamma/(4 pi) v (3), the sum (3).
-const ADD_MUL: f64 = 52.0;
+/// (5 + 5), the two dot products, each times the other norm, and their difference
+/// (13), the Vatistas denominator (2; rc^4 l^4 is per segment), |r1| |r2| den (2),
+/// c k (3), Gamma/(4 pi) v (3), the sum (3).
+const ADD_MUL: f64 = 56.0;
 /// Square roots per interaction: |r1|, |r2| and the Vatistas denominator.
 const SQRT: f64 = 3.0;
-/// Divisions per interaction: the two dot products over |r1|, |r2|, and dot / den.
-const DIV: f64 = 3.0;
+/// Divisions per interaction: the numerator over |r1| |r2| den.
+const DIV: f64 = 1.0;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
@@ -86,10 +87,10 @@ fn induce_scalar(
             let n2 = (r2[0] * r2[0] + r2[1] * r2[1] + r2[2] * r2[2])
                 .max(TINY)
                 .sqrt();
-            let dot = (r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2]) / n1
-                - (r0[0] * r2[0] + r0[1] * r2[1] + r0[2] * r2[2]) / n2;
+            let num = (r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2]) * n2
+                - (r0[0] * r2[0] + r0[1] * r2[1] + r0[2] * r2[2]) * n1;
             let den = (rc2 * rc2 * l2 * l2 + c2 * c2).max(TINY).sqrt();
-            let k = dot / den;
+            let k = num / (n1 * n2 * den);
             let g = gamma / (4.0 * std::f64::consts::PI);
             o[0] += g * (c[0] * k);
             o[1] += g * (c[1] * k);

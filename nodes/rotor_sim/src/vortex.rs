@@ -202,14 +202,17 @@ fn kernel(p: [f64; 3], a: [f64; 3], b: [f64; 3], rc2: f64, vatistas: bool) -> [f
     let n2 = (r2[0] * r2[0] + r2[1] * r2[1] + r2[2] * r2[2])
         .max(TINY)
         .sqrt();
-    let dot = (r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2]) / n1
-        - (r0[0] * r2[0] + r0[1] * r2[1] + r0[2] * r2[2]) / n2;
+    // r0.r1/|r1| - r0.r2/|r2| over the core denominator, with one division: the
+    // divider, not the adders, bounds this loop (its throughput per element is the
+    // same at every vector width).
+    let num = (r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2]) * n2
+        - (r0[0] * r2[0] + r0[1] * r2[1] + r0[2] * r2[2]) * n1;
     let den = if vatistas {
         (rc2 * rc2 * l2 * l2 + c2 * c2).max(TINY).sqrt()
     } else {
         (rc2 * l2 + c2).max(TINY)
     };
-    let k = dot / den;
+    let k = num / (n1 * n2 * den);
     [c[0] * k, c[1] * k, c[2] * k]
 }
 

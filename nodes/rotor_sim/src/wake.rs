@@ -856,30 +856,49 @@ impl FreeWake {
         }
         let n = self.n as isize;
         let born = |j: usize| (i as isize - j as isize).rem_euclid(n) as usize;
+        let nr = self.nr;
+        // Per segment: the chord-and-panel average of each row first (contiguous),
+        // then one scatter per row, rather than one per point.
+        let mut row_lam = vec![0.0; rows];
         for (sg, tag) in tags.iter().enumerate() {
             unit_z(&pts, &segs, sg, self.s.core, &mut unit);
-            for (p, &u) in unit.iter().enumerate() {
-                let row = p / nc;
-                let b = row / self.nr;
-                let lam = -u * chord[p % nc].2;
-                match *tag {
-                    Tag::Tip { b: bs, j } => {
-                        blk.tip[row * ct + bs * self.n + born(j)] += 0.5 * lam;
-                        blk.tip[row * ct + bs * self.n + born(j + 1)] += 0.5 * lam;
+            for (row, acc) in row_lam.iter_mut().enumerate() {
+                *acc = -unit[row * nc..(row + 1) * nc]
+                    .iter()
+                    .zip(&chord)
+                    .map(|(u, c)| u * c.2)
+                    .sum::<f64>();
+            }
+            match *tag {
+                Tag::Tip { b: bs, j } => {
+                    let (c0, c1) = (bs * self.n + born(j), bs * self.n + born(j + 1));
+                    for (row, l) in row_lam.iter().enumerate() {
+                        blk.tip[row * ct + c0] += 0.5 * l;
+                        blk.tip[row * ct + c1] += 0.5 * l;
                     }
-                    Tag::Near { b: bs, j, k } => {
-                        blk.nw[row * cn + (bs * k1 + j) * (self.nr + 1) + k] += 0.5 * lam;
-                        blk.nw[row * cn + (bs * k1 + j + 1) * (self.nr + 1) + k] += 0.5 * lam;
+                }
+                Tag::Near { b: bs, j, k } => {
+                    let c0 = (bs * k1 + j) * (nr + 1) + k;
+                    let c1 = (bs * k1 + j + 1) * (nr + 1) + k;
+                    for (row, l) in row_lam.iter().enumerate() {
+                        blk.nw[row * cn + c0] += 0.5 * l;
+                        blk.nw[row * cn + c1] += 0.5 * l;
                     }
-                    Tag::Far { b: bs, j, g } => {
-                        blk.far[row * cf + (bs * self.n + born(j)) * nf + g] += 0.5 * lam;
-                        blk.far[row * cf + (bs * self.n + born(j + 1)) * nf + g] += 0.5 * lam;
+                }
+                Tag::Far { b: bs, j, g } => {
+                    let c0 = (bs * self.n + born(j)) * nf + g;
+                    let c1 = (bs * self.n + born(j + 1)) * nf + g;
+                    for (row, l) in row_lam.iter().enumerate() {
+                        blk.far[row * cf + c0] += 0.5 * l;
+                        blk.far[row * cf + c1] += 0.5 * l;
                     }
-                    Tag::Bound { b: bs, c: cs } => {
+                }
+                Tag::Bound { b: bs, c: cs } => {
+                    for (row, l) in row_lam.iter().enumerate() {
                         // The 2-D section theory already holds the blade's own bound
                         // vortex.
-                        if bs != b {
-                            blk.bound[row * cb + bs * self.nr + cs] += lam;
+                        if row / nr != bs {
+                            blk.bound[row * cb + bs * nr + cs] += l;
                         }
                     }
                 }
