@@ -752,6 +752,17 @@ impl FreeWake {
         Ok(res)
     }
 
+    /// Columns of the four influence-coefficient blocks: tip, near wake, inboard far
+    /// wake, bound.
+    fn cols(&self) -> (usize, usize, usize, usize) {
+        (
+            self.cols_tip(),
+            self.cols_nw(),
+            self.cols_far(),
+            self.cols_bound(),
+        )
+    }
+
     fn cols_tip(&self) -> usize {
         self.nb * self.n
     }
@@ -794,12 +805,7 @@ impl FreeWake {
     /// collocation point, chord-averaged, per unit strength of every wake element.
     /// Each instant's rows are computed apart (in parallel), then put in place.
     fn influence_coefficients(&mut self) {
-        let (ct, cn, cf, cb) = (
-            self.cols_tip(),
-            self.cols_nw(),
-            self.cols_far(),
-            self.cols_bound(),
-        );
+        let (ct, cn, cf, cb) = self.cols();
         let blocks = par_map(self.n, self.s.threads, |i| self.ic_instant(i));
         for (i, blk) in blocks.into_iter().enumerate() {
             for b in 0..self.nb {
@@ -821,12 +827,7 @@ impl FreeWake {
 
     /// The influence-coefficient rows of instant i, local row b nr + c.
     fn ic_instant(&self, i: usize) -> IcBlock {
-        let (ct, cn, cf, cb) = (
-            self.cols_tip(),
-            self.cols_nw(),
-            self.cols_far(),
-            self.cols_bound(),
-        );
+        let (ct, cn, cf, cb) = self.cols();
         let k1 = self.s.near_wake_steps + 1;
         let nf = self.s.inboard_trailers;
         let rows = self.nb * self.nr;
@@ -910,12 +911,7 @@ impl FreeWake {
     /// Induced inflow at the collocation points: influence coefficients times the
     /// current circulation.
     fn evaluate(&self) -> Vec<f64> {
-        let (ct, cn, cf, cb) = (
-            self.cols_tip(),
-            self.cols_nw(),
-            self.cols_far(),
-            self.cols_bound(),
-        );
+        let (ct, cn, cf, cb) = self.cols();
         let k1 = self.s.near_wake_steps + 1;
         let nf = self.s.inboard_trailers;
         let peaks: Vec<f64> = (0..ct)
