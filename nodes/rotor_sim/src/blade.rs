@@ -461,10 +461,8 @@ impl RigidBlade {
                 }
                 tip_lift = rl.lift;
                 if out.is_some() {
-                    // The RFA lift is total; its noncirculatory part is small at the
-                    // wake's resolution.
                     circulation.push(if uu > 0.0 {
-                        rl.lift / (self.aero.rho * uu)
+                        rl.lift_circulatory / (self.aero.rho * uu)
                     } else {
                         0.0
                     });

@@ -618,10 +618,8 @@ impl ElasticBlade {
                 }
                 tip_lift = rl.lift;
                 if want {
-                    // The RFA lift is total; its noncirculatory part is small at the
-                    // wake's resolution.
                     circulation.push(if uu > 0.0 {
-                        rl.lift / (self.aero.rho * uu)
+                        rl.lift_circulatory / (self.aero.rho * uu)
                     } else {
                         0.0
                     });

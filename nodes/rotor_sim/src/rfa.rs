@@ -414,6 +414,11 @@ pub struct SectionModel {
 pub struct RfaLoads {
     /// Lift L.
     pub lift: f64,
+    /// The lift without the rate term rho b^2 C1 h' of eq. 8, which holds the
+    /// apparent mass: what the bound circulation of the free wake is taken from, as
+    /// the quasisteady model's circulatory lift is (the rate term follows every
+    /// acceleration of the blade and would put its impulses into the wake).
+    pub lift_circulatory: f64,
     /// Pitching moment M.
     pub moment: f64,
     /// Hinge moment H.
@@ -462,6 +467,7 @@ impl SectionModel {
         // Weights, not interpolated matrices: this runs per section and evaluation.
         let w = self.rfa.weights(mach);
         let mut f = [0.0; 3];
+        let mut lift_steady = 0.0;
         for (r, fr) in f.iter_mut().enumerate() {
             let mut steady = 0.0;
             let mut rate = 0.0;
@@ -473,9 +479,13 @@ impl SectionModel {
                 }
             }
             *fr = u * steady + self.b * rate;
+            if r == 0 {
+                lift_steady = u * steady;
+            }
         }
         RfaLoads {
             lift: self.rho * self.b * f[0],
+            lift_circulatory: self.rho * self.b * lift_steady,
             moment: 2.0 * self.rho * self.b * self.b * f[1],
             hinge: 2.0 * self.rho * self.b * self.b * f[2],
         }
