@@ -445,9 +445,13 @@ def check_graph(R: Results, peer: Peer, ns: str, expect_recorder: bool, timeout:
         pub_want = PUBLISHER[rel]
 
         def ready():
+            # A publisher can be discovered before its participant's node names
+            # (ros_discovery_info) are: wait until the publishers' names are known too
+            # (some subscribers' never are, and none is checked by name unless wanted).
             pubs = [p for p in node.get_publishers_info_by_topic(t) if p.node_name != node.get_name()]
             subs = {s.node_name for s in node.get_subscriptions_info_by_topic(t)}
-            return len(pubs) >= 1 and subs_want <= subs
+            unknown = any(p.node_name == "_NODE_NAME_UNKNOWN_" for p in pubs)
+            return len(pubs) >= 1 and subs_want <= subs and not unknown
 
         spin_until(node, ready, timeout)
         pubs = [p for p in node.get_publishers_info_by_topic(t) if p.node_name != node.get_name()]
