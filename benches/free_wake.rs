@@ -1,6 +1,6 @@
 //! Free-wake performance (issue "the BVI closed loop in seconds"), one run, medians:
 //!
-//! 1. the Biot-Savart kernel (`rotor_sim::vortex::induce`): interactions per second of
+//! 1. the Biot-Savart kernel (`rotor_sim::inflow::vortex::induce`): interactions per second of
 //!    the dispatched build (AVX-512 or AVX2 when the CPU has them), of the portable
 //!    build of the same structure-of-arrays code, and of a plain scalar version of the
 //!    same arithmetic kept here (array of structures, one point at a time); FLOPs per
@@ -12,7 +12,7 @@
 //!
 //! `cargo bench --bench free_wake` (add `-- --quick` for the kernel only).
 
-use rotor_sim::vortex::{induce, induce_portable, Core, Points, Segments};
+use rotor_sim::inflow::vortex::{induce, induce_portable, Core, Points, Segments};
 use std::time::Instant;
 
 /// Add/multiply operations per interaction in the inner loop of `vortex::kernel` and

@@ -5,8 +5,8 @@
 
 use crate::case::Case;
 use crate::plots::{line_plot, Series};
-use rotor_sim::possio::{airloads, LOADS, MOTIONS};
-use rotor_sim::rfa::{fit, fitted_range, Rfa, Table};
+use rotor_sim::aero::possio::{airloads, LOADS, MOTIONS};
+use rotor_sim::aero::rfa::{fit, fitted_range, Rfa, Table};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -121,7 +121,7 @@ pub fn run(
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut files = Vec::new();
     for (l, name) in LOADS.iter().enumerate() {
-        let pick = |v: &Vec<[[rotor_sim::possio::C64; 4]; 3]>, re: bool| -> Vec<(f64, f64)> {
+        let pick = |v: &Vec<[[rotor_sim::aero::possio::C64; 4]; 3]>, re: bool| -> Vec<(f64, f64)> {
             ks.iter()
                 .zip(v)
                 .map(|(k, q)| (*k, if re { q[l][m_idx].re } else { q[l][m_idx].im }))
@@ -166,7 +166,7 @@ pub fn run(
         }
         files.extend(f);
     }
-    let cplx = |v: &Vec<[[rotor_sim::possio::C64; 4]; 3]>| -> serde_json::Value {
+    let cplx = |v: &Vec<[[rotor_sim::aero::possio::C64; 4]; 3]>| -> serde_json::Value {
         json!(LOADS
             .iter()
             .enumerate()

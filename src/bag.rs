@@ -92,7 +92,7 @@ impl BagSink {
 impl MessageSink for BagSink {
     fn revolution(&mut self, r: &RevolutionResult, s: &RevolutionSamples) {
         if let Some(d) = self.decimation {
-            for (st, w, c) in rotor_sim::messages::live_view(r, s, &self.scaling, d) {
+            for (st, w, c) in rotor_sim_node::messages::live_view(r, s, &self.scaling, d) {
                 let t = stamp_ns(&st.header);
                 self.put("/rotor/state", t, &st);
                 self.put("/rotor/hub_wrench", t, &w);

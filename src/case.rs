@@ -8,8 +8,8 @@ use acf_common::{
 use acf_controller::ControllerParams;
 use hub_analyzer::params::AnalyzerParams;
 use rotor_sim::config::RotorConfig;
-use rotor_sim::params::RunSettings;
 use rotor_sim::scaling::Scaling;
+use rotor_sim_node::params::RunSettings;
 use std::path::{Path, PathBuf};
 
 /// The nodes of the loop, by their default names.
@@ -39,7 +39,7 @@ pub struct Case {
 /// Declarations of a node by name.
 pub fn declarations(node: &str) -> Vec<ParamDecl> {
     match node {
-        "rotor_sim" => rotor_sim::params::declarations(),
+        "rotor_sim" => rotor_sim_node::params::declarations(),
         "hub_analyzer" => hub_analyzer::node_params::declarations(),
         _ => acf_controller::node_params::declarations(),
     }
@@ -91,7 +91,7 @@ pub fn load_case(
     if !errors.is_empty() {
         return Err(ParamErrors(errors));
     }
-    let (rotor, scaling, run) = rotor_sim::params::from_resolved(&resolved[0])
+    let (rotor, scaling, run) = rotor_sim_node::params::from_resolved(&resolved[0])
         .map_err(|e| ParamErrors(vec![locate(e, &resolved[0], NODES[0])]))?;
     let analyzer = hub_analyzer::node_params::from_resolved(&resolved[1])
         .map_err(|e| ParamErrors(vec![locate(e, &resolved[1], NODES[1])]))?;
@@ -99,7 +99,7 @@ pub fn load_case(
         .map_err(|e| ParamErrors(vec![locate(e, &resolved[2], NODES[2])]))?;
     // Checks that need the whole model (the blade must build) belong to validation too.
     if let Err(m) = (0..rotor.rotor.blades)
-        .try_for_each(|b| rotor_sim::dynamics::Blade::new(&rotor, b).map(|_| ()))
+        .try_for_each(|b| rotor_sim::structure::blade::Blade::new(&rotor, b).map(|_| ()))
     {
         return Err(ParamErrors(vec![ParamError::new(m)
             .with_file(path)

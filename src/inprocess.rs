@@ -1,14 +1,15 @@
 //! The closed loop in one process: rotor_sim -> hub_analyzer -> acf_controller ->
 //! rotor_sim, revolution by revolution, through the same messages and the same library
-//! calls the ROS 2 nodes make (DESIGN.md section 3, lockstep protocol).
+//! calls the ROS 2 nodes make. The rotor side is the node's own loop, the rotor task
+//! (`rotor_sim_node::task`): this port hands each revolution to the analyser and the
+//! controller directly and queues the controller's answer as the next command.
 
 use crate::case::Case;
 use crate::record::{MessageRecord, RevolutionRecord};
 use acf_controller::Controller;
 use acf_msgs::{ControllerStatus, FlapCommand, HubHarmonics, RevolutionSamples, TrimState};
-use rotor_sim::lockstep::{check_command, CommandCheck};
-use rotor_sim::messages::{revolution_samples, trim_state};
-use rotor_sim::rotor::Rotor;
+use rotor_sim_node::task::{Finish, Level, Revolution, RotorPort, RotorTask};
+use std::collections::VecDeque;
 
 /// Where the loop's messages go besides the record (a bag writer, say).
 pub trait MessageSink {
@@ -32,6 +33,65 @@ pub trait MessageSink {
 pub struct NoSink;
 impl MessageSink for NoSink {}
 
+/// The rotor task's port in one process: the analyser and the controller answer each
+/// revolution at once, so a command is either queued or will never come.
+struct InProcessPort<'a> {
+    case: &'a Case,
+    controller: Controller,
+    rec: &'a mut MessageRecord,
+    sink: &'a mut dyn MessageSink,
+    progress: &'a mut dyn FnMut(&RevolutionRecord),
+    commands: VecDeque<FlapCommand>,
+}
+
+impl RotorPort for InProcessPort<'_> {
+    fn publish(&mut self, rev: &Revolution) -> Result<(), String> {
+        let (sink, rec) = (&mut *self.sink, &mut *self.rec);
+        sink.revolution(&rev.result, &rev.samples);
+        sink.trim(&rev.trim);
+        sink.tf(&rev.tf);
+        sink.samples(&rev.samples);
+        rec.on_trim(&rev.trim);
+        rec.on_samples(&rev.samples);
+        let harmonics = hub_analyzer::analyze(&rev.samples, &self.case.analyzer).map_err(|e| {
+            format!(
+                "hub_analyzer rejected revolution {}: {e}",
+                rev.result.revolution
+            )
+        })?;
+        sink.harmonics(&harmonics);
+        rec.on_harmonics(&harmonics);
+        let (cmd, status) = self
+            .controller
+            .on_harmonics(&harmonics)
+            .map_err(|e| format!("acf_controller: {e}"))?;
+        sink.status(&status);
+        sink.command(&cmd);
+        rec.on_status(&status);
+        rec.on_command(&cmd);
+        if let Some(r) = rec.history().last() {
+            (self.progress)(r);
+        }
+        self.commands.push_back(cmd);
+        Ok(())
+    }
+
+    fn receive(&mut self, _timeout_s: f64) -> Result<Option<FlapCommand>, String> {
+        Ok(self.commands.pop_front())
+    }
+
+    fn log(&mut self, level: Level, msg: &str) {
+        // As the node's log would show it; progress lines are the progress display's.
+        if level != Level::Info {
+            eprintln!("rotor_sim: {msg}");
+        }
+    }
+
+    fn source(&self) -> String {
+        "the in-process controller".into()
+    }
+}
+
 /// Run the closed loop of `case` in this process. `progress` is called after every
 /// revolution. Never panics on a diverging model: the record keeps what came before
 /// and says why it stopped.
@@ -46,87 +106,42 @@ pub fn run_closed_loop_into(
     sink: &mut dyn MessageSink,
 ) -> MessageRecord {
     let mut rec = MessageRecord::new(case.controller.w_z);
-    let mut rotor = match Rotor::new(case.rotor.clone()) {
-        Ok(r) => r,
+    let mut task = match RotorTask::new(case.rotor.clone(), case.scaling, case.run.clone()) {
+        Ok(t) => t,
         Err(e) => {
             rec.error = Some(e);
             return rec;
         }
     };
-    let mut controller = match Controller::new(case.controller.clone()) {
+    let controller = match Controller::new(case.controller.clone()) {
         Ok(c) => c,
         Err(e) => {
             rec.error = Some(e.to_string());
             return rec;
         }
     };
-    let mut finished = false;
-    for _ in 0..case.run.max_revolutions {
-        let res = match rotor.run_revolution() {
-            Ok(r) => r,
-            Err(e) => {
-                rec.error = Some(e.to_string());
-                break;
-            }
-        };
-        let samples = revolution_samples(&res, &case.scaling, res.wake_residual);
-        let trim = trim_state(&res, &case.scaling);
-        sink.revolution(&res, &samples);
-        sink.trim(&trim);
-        sink.tf(&rotor_sim::messages::trim_tf(&res, &case.scaling));
-        sink.samples(&samples);
-        rec.on_trim(&trim);
-        rec.on_samples(&samples);
-        let harmonics = match hub_analyzer::analyze(&samples, &case.analyzer) {
-            Ok(h) => h,
-            Err(e) => {
-                rec.error = Some(format!(
-                    "hub_analyzer rejected revolution {}: {e}",
-                    res.revolution
-                ));
-                break;
-            }
-        };
-        sink.harmonics(&harmonics);
-        rec.on_harmonics(&harmonics);
-        let (cmd, status) = match controller.on_harmonics(&harmonics) {
-            Ok(x) => x,
-            Err(e) => {
-                rec.error = Some(format!("acf_controller: {e}"));
-                break;
-            }
-        };
-        sink.status(&status);
-        sink.command(&cmd);
-        rec.on_status(&status);
-        rec.on_command(&cmd);
-        if let Some(r) = rec.history().last() {
-            progress(r);
+    let mut port = InProcessPort {
+        case,
+        controller,
+        rec: &mut rec,
+        sink,
+        progress,
+        commands: VecDeque::new(),
+    };
+    let end = task.run(&mut port);
+    match end {
+        Ok(Finish::Hold { .. }) => {}
+        Ok(Finish::MaxRevolutions) => {
+            let phase = rec
+                .last_status()
+                .map(|s| s.phase.clone())
+                .unwrap_or_default();
+            rec.error = Some(format!(
+                "stopped after run.max_revolutions = {} revolutions before the controller converged (phase {phase})",
+                case.run.max_revolutions
+            ));
         }
-        let flap = match check_command(&cmd, rotor.revolution()) {
-            CommandCheck::Accept(f) => f,
-            other => {
-                rec.error = Some(format!(
-                    "lockstep: the controller's command was refused: {other:?}"
-                ));
-                break;
-            }
-        };
-        rotor.set_flap(flap);
-        if cmd.mode == "hold" && case.run.stop_on_hold {
-            finished = true;
-            break;
-        }
-    }
-    if rec.error.is_none() && !finished {
-        let phase = rec
-            .last_status()
-            .map(|s| s.phase.clone())
-            .unwrap_or_default();
-        rec.error = Some(format!(
-            "stopped after run.max_revolutions = {} revolutions before the controller converged (phase {phase})",
-            case.run.max_revolutions
-        ));
+        Err(e) => rec.error = Some(e.to_string()),
     }
     rec
 }

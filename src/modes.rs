@@ -3,7 +3,7 @@
 
 use crate::case::Case;
 use crate::plots::{line_plot, Series};
-use rotor_sim::structure::{family_modes, BladeStructure, Family, RITZ_FUNCTIONS};
+use rotor_sim::structure::sections::{family_modes, BladeStructure, Family, RITZ_FUNCTIONS};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -31,7 +31,7 @@ fn modes_at(s: &BladeStructure, speed: f64) -> Result<Vec<(&'static str, usize, 
 
 /// The finite-element frequencies of the modes `modes_at` lists, in its order.
 fn fe_frequencies(s: &BladeStructure) -> Result<Vec<Option<f64>>, String> {
-    use rotor_sim::fem::{free_vibration, FemSettings, Kind};
+    use rotor_sim::structure::fem::{free_vibration, FemSettings, Kind};
     let (_, fe) = free_vibration(s, &FemSettings::default())?;
     let mut out = Vec::new();
     for (fam, _, n) in COUNTS {
@@ -55,7 +55,7 @@ fn fe_frequencies(s: &BladeStructure) -> Result<Vec<Option<f64>>, String> {
 pub fn run(case: &Case, out: &Path) -> Result<(String, serde_json::Value, Vec<PathBuf>), String> {
     // The elastic blade of the case (blade 1 with its per-blade factors), whatever
     // blade.model the run uses: the rigid blade is matched to this one.
-    let s = rotor_sim::elastic::structure_of(&case.rotor, 0)?;
+    let s = rotor_sim::structure::elastic::structure_of(&case.rotor, 0)?;
     let modes = modes_at(&s, 1.0)?;
     let found = case.rotor.elastic.target_frequencies;
     let mut table = String::new();
@@ -90,7 +90,7 @@ pub fn run(case: &Case, out: &Path) -> Result<(String, serde_json::Value, Vec<Pa
     }
     let value = json!({
         "modes": modes.iter().zip(&fe).map(|((k, i, f), g)| json!({"kind": k, "index": i, "frequency_per_rev": f, "fe_frequency_per_rev": g})).collect::<Vec<_>>(),
-        "fe_elements": rotor_sim::fem::DEFAULT_ELEMENTS,
+        "fe_elements": rotor_sim::structure::fem::DEFAULT_ELEMENTS,
         "blade": "elastic blade of the case (Rayleigh-Ritz on 9 cantilever / shaft functions, hub offset and spanwise properties)",
         "structure": {"hub_offset": s.e, "ei_flap": s.uniform.ei_flap * s.stiffness_scale,
                       "ei_lag": s.uniform.ei_lag * s.stiffness_scale, "gj": s.uniform.gj * s.stiffness_scale,

@@ -138,13 +138,13 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
         .map(|h| json!({"revolution": h.revolution, "phase": h.phase, "step": h.step, "sqrt_jz": h.sqrt_jz,
                         "periodicity": h.periodicity, "trim_residual": h.trim_residual}))
         .collect();
-    let matching = rotor_sim::blade::RigidBlade::new(&case.rotor).ok().map(|b| b.matching).map(|m| {
+    let matching = rotor_sim::structure::rigid::RigidBlade::new(&case.rotor).ok().map(|b| b.matching).map(|m| {
         json!({"flap_frequency_per_rev": m.flap_frequency, "lag_frequency_per_rev": m.lag_frequency,
                "torsion_frequency_per_rev": m.torsion_frequency, "hinge_offset": m.hinge_offset,
                "flap_mode_first_moment": m.flap_first_moment, "springs": m.springs})
     });
     let elastic = (0..nb)
-        .map(|b| rotor_sim::elastic::ElasticBlade::new(&case.rotor, b))
+        .map(|b| rotor_sim::structure::elastic::ElasticBlade::new(&case.rotor, b))
         .collect::<Result<Vec<_>, _>>()
         .ok()
         .filter(|_| case.rotor.blade_model == rotor_sim::config::BladeModel::Elastic)

@@ -773,10 +773,10 @@ impl SweepBag {
     }
 }
 
-/// A unit flown in this process: the rotor_sim and hub_analyzer libraries with the
-/// same messages the nodes exchange.
+/// A unit flown in this process: the rotor task (the rotor_sim node's loop) and the
+/// hub_analyzer library with the same messages the nodes exchange.
 pub struct InProcessRig<'a> {
-    rotor: rotor_sim::rotor::Rotor,
+    task: rotor_sim_node::task::RotorTask,
     case: &'a Case,
     unit: String,
     bag: &'a SweepBag,
@@ -787,7 +787,11 @@ impl<'a> InProcessRig<'a> {
     pub fn new(case: &'a Case, unit: &str, bag: &'a SweepBag) -> Result<Self, String> {
         bag.add_unit(unit);
         Ok(InProcessRig {
-            rotor: rotor_sim::rotor::Rotor::new(case.rotor.clone())?,
+            task: rotor_sim_node::task::RotorTask::new(
+                case.rotor.clone(),
+                case.scaling,
+                case.run.clone(),
+            )?,
             case,
             unit: unit.to_string(),
             bag,
@@ -796,20 +800,15 @@ impl<'a> InProcessRig<'a> {
 
     fn revolution(&mut self) -> Result<Observation, String> {
         use acf_ros::topics::{HUB_HARMONICS, REVOLUTION, TRIM};
-        let res = self
-            .rotor
-            .run_revolution()
-            .map_err(|e| format!("{}: {e}", self.unit))?;
-        let samples =
-            rotor_sim::messages::revolution_samples(&res, &self.case.scaling, res.wake_residual);
-        let trim = rotor_sim::messages::trim_state(&res, &self.case.scaling);
+        let rev = self.task.fly().map_err(|e| format!("{}: {e}", self.unit))?;
+        let (samples, trim) = (rev.samples, rev.trim);
         self.bag.put(&self.unit, &TRIM, &trim.header, &trim);
         self.bag
             .put(&self.unit, &REVOLUTION, &samples.header, &samples);
         let harmonics = hub_analyzer::analyze(&samples, &self.case.analyzer).map_err(|e| {
             format!(
                 "{}: hub_analyzer rejected revolution {}: {e}",
-                self.unit, res.revolution
+                self.unit, rev.result.revolution
             )
         })?;
         self.bag
@@ -830,10 +829,11 @@ impl Rig for InProcessRig<'_> {
     fn fly(&mut self, cmd: &FlapCommand) -> Result<Observation, String> {
         self.bag
             .put(&self.unit, &acf_ros::topics::FLAP_COMMAND, &cmd.header, cmd);
-        match rotor_sim::lockstep::check_command(cmd, self.rotor.revolution()) {
-            rotor_sim::lockstep::CommandCheck::Accept(f) => self.rotor.set_flap(f),
-            other => return Err(format!("{}: command refused: {other:?}", self.unit)),
-        }
+        // The sweep is this rotor's only commander: a refused command would wait
+        // forever, so it ends the unit at once, where the node would time out.
+        self.task
+            .offer(cmd, "the sweep")
+            .map_err(|(_, line)| format!("{}: {line}", self.unit))?;
         self.revolution()
     }
 

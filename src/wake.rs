@@ -9,7 +9,7 @@ use crate::plots::{disk_map, equal_aspect_chart, line_plot, render, Series};
 use hub_analyzer::fourier::harmonics;
 use indicatif::{ProgressBar, ProgressStyle};
 use rotor_sim::config::{InflowModel, RotorConfig};
-use rotor_sim::inflow::{drees, glauert};
+use rotor_sim::inflow::momentum::{drees, glauert};
 use rotor_sim::rotor::{RevolutionResult, Rotor};
 use serde_json::json;
 use std::f64::consts::PI;

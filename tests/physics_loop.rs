@@ -7,9 +7,9 @@ use acf::summary::summary_json;
 use hub_analyzer::{analyze, hub_harmonic_pairs, rebuild_hub_nb_from_harmonics, AnalyzerParams};
 use rotor_sim::config::RotorConfig;
 use rotor_sim::flap::FlapHarmonics;
-use rotor_sim::messages::revolution_samples;
 use rotor_sim::rotor::Rotor;
 use rotor_sim::scaling::Scaling;
+use rotor_sim_node::messages::revolution_samples;
 use std::path::Path;
 
 /// DESIGN.md section 4: the summed Nb/rev fixed-frame hub loads equal those rebuilt

@@ -5,10 +5,10 @@
 //!
 //!   cargo bench -p rotor_sim --bench blade_models
 
-use rotor_sim::blade::BladeOutput;
 use rotor_sim::config::{AeroModel, BladeModel, RotorConfig};
-use rotor_sim::dynamics::Blade;
 use rotor_sim::rotor::Rotor;
+use rotor_sim::structure::blade::Blade;
+use rotor_sim::structure::blade::BladeOutput;
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -54,7 +54,7 @@ fn main() {
         let b = Blade::new(r.config(), 0).expect("blade");
         let x = vec![0.01; b.states()];
         let mut dx = vec![0.0; b.states()];
-        let u = rotor_sim::blade::BladeInput {
+        let u = rotor_sim::structure::blade::BladeInput {
             psi: 0.3,
             theta: [0.15, 0.01, 0.0],
             delta: [0.01, 0.0, 0.0],

@@ -19,7 +19,7 @@ pub struct ElasticData {
     /// Galerkin modes (flap, lag, torsion), each at most 9.
     pub modes: [usize; 3],
     /// Spanwise properties (empty: uniform from `RotorData`).
-    pub sections: crate::structure::SectionTable,
+    pub sections: crate::structure::sections::SectionTable,
     /// First flap, lag and torsion frequencies per rev the stiffnesses are found from.
     pub target_frequencies: Option<[f64; 3]>,
     /// Include the tension-torsion term T k_A^2 phi' (see `structure`).
@@ -185,7 +185,19 @@ pub struct TrimSettings {
     /// Initial trim variables; None: estimate from momentum theory.
     pub initial: Option<[f64; 6]>,
     /// Wind-tunnel trim instead of the propulsive one: trimmed once, then held.
-    pub wind_tunnel: Option<crate::trim::WindTunnel>,
+    pub wind_tunnel: Option<WindTunnel>,
+}
+
+/// Wind-tunnel trim (the correlation study's test condition, paper section 6.2): the
+/// shaft angle is set, collective and cyclic trim the thrust to a target and the mean
+/// hub pitch and roll moments to zero; the controls are then held.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindTunnel {
+    /// Shaft angle alpha_s, rad, positive nose down (disk tilted forward into the
+    /// stream, as alpha_R of eq. 4).
+    pub shaft_angle: f64,
+    /// Thrust coefficient target C_T = T / (rho pi R^2 (Omega R)^2).
+    pub thrust_coefficient: f64,
 }
 
 /// How each revolution's blade response is found (parameter `solver.method`).
@@ -289,7 +301,7 @@ pub struct RotorConfig {
     /// RFA fit settings.
     pub rfa: RfaSettings,
     /// Free-wake settings (inflow model `free_wake`).
-    pub wake: crate::wake::WakeSettings,
+    pub wake: crate::inflow::free_wake::WakeSettings,
 }
 
 impl Default for RotorConfig {

@@ -1,31 +1,30 @@
 //! Aeroelastic model of a hingeless rotor with an actively controlled trailing-edge
-//! flap, after the paper in `shared/seed/active-flap-bvi-paper.md`. Pure Rust, no ROS,
-//! deterministic. Nondimensional throughout (Omega, blade mass per length m, R), as
-//! the paper; `scaling` turns results into SI.
-
-// ParamError is large by design (file, line, key): errors are cold.
-#![allow(clippy::result_large_err)]
+//! flap, after the paper "active-flap BVI" (its section numbers are quoted throughout).
+//! Pure Rust, no ROS, deterministic. Nondimensional throughout (Omega, blade mass per
+//! length m, R), as the paper; `scaling` turns results into SI.
+//!
+//! One folder per part of the model, each in OpenFAST's shape (parameters built once,
+//! inputs, states, outputs):
+//!
+//! - [`aero`]: sectional airloads: quasisteady Theodorsen (section 3.2), Possio's
+//!   compressible oscillatory loads and their rational function approximation (4.2);
+//! - [`structure`]: the blade: the interface the rotor integrates, the rigid blade, the
+//!   elastic hingeless blade (4.1, 4.3) and its sections, rotating modes and finite
+//!   elements (3.1);
+//! - [`inflow`]: momentum (uniform, linear) inflow and the free wake (section 2);
+//! - [`solver`]: the periodic response of a blade: the harmonic balance collocation
+//!   (3.3);
+//! - [`trim`]: the helicopter's propulsive and wind-tunnel trim equations (3.3, 4.3);
+//! - [`rotor`]: the glue: Nb blades over a revolution, the trim autopilot and the
+//!   inflow update at its boundary.
 
 pub mod aero;
-pub mod beam_modes;
-pub mod blade;
 pub mod config;
-pub mod dynamics;
-pub mod elastic;
-pub mod fem;
 pub mod flap;
-pub mod harmonic_balance;
 pub mod inflow;
-pub mod lockstep;
-pub mod messages;
-pub mod params;
-pub mod possio;
 pub mod quadrature;
-pub mod rfa;
 pub mod rotor;
 pub mod scaling;
+pub mod solver;
 pub mod structure;
-pub mod theodorsen;
 pub mod trim;
-pub mod vortex;
-pub mod wake;

@@ -8,7 +8,7 @@
 use hub_analyzer::fourier::harmonics;
 use rotor_sim::config::{BladeModel, ModeBasis, RotorConfig, SolverMethod};
 use rotor_sim::rotor::{RevolutionResult, Rotor};
-use rotor_sim::structure::Family;
+use rotor_sim::structure::sections::Family;
 
 fn trimmed(basis: ModeBasis, method: SolverMethod) -> RevolutionResult {
     let mut cfg = RotorConfig {
@@ -67,9 +67,14 @@ fn fem_basis_matches_galerkin_basis() {
 #[test]
 fn fem_basis_modes_are_the_rotating_modes() {
     let cfg = RotorConfig::default();
-    let s = rotor_sim::elastic::structure_of(&cfg, 0).unwrap();
-    let fe = rotor_sim::fem::basis_modes(&s, [3, 2, 2], rotor_sim::fem::BASIS_ELEMENTS).unwrap();
-    let gal = rotor_sim::structure::basis(&s, [3, 2, 2]).unwrap();
+    let s = rotor_sim::structure::elastic::structure_of(&cfg, 0).unwrap();
+    let fe = rotor_sim::structure::fem::basis_modes(
+        &s,
+        [3, 2, 2],
+        rotor_sim::structure::fem::BASIS_ELEMENTS,
+    )
+    .unwrap();
+    let gal = rotor_sim::structure::sections::basis(&s, [3, 2, 2]).unwrap();
     assert_eq!(fe.len(), 7);
     for (a, b) in fe.iter().zip(&gal) {
         assert_eq!(a.family, b.family);
@@ -88,5 +93,5 @@ fn fem_basis_modes_are_the_rotating_modes() {
             }
         }
     }
-    assert!(rotor_sim::fem::basis_modes(&s, [3, 2, 2], 0).is_err());
+    assert!(rotor_sim::structure::fem::basis_modes(&s, [3, 2, 2], 0).is_err());
 }

@@ -3,9 +3,11 @@
 //! problem, so they must agree and the elements must converge toward it.
 
 use rotor_sim::config::RotorConfig;
-use rotor_sim::elastic::structure_of;
-use rotor_sim::fem::{free_vibration, FemMode, FemSettings, Kind};
-use rotor_sim::structure::{family_modes, BladeStructure, Mode, SectionTable, RITZ_FUNCTIONS};
+use rotor_sim::structure::elastic::structure_of;
+use rotor_sim::structure::fem::{free_vibration, FemMode, FemSettings, Kind};
+use rotor_sim::structure::sections::{
+    family_modes, BladeStructure, Mode, SectionTable, RITZ_FUNCTIONS,
+};
 
 /// The modes compared: 3 flap, 2 lag, 2 torsion (the Galerkin basis of `elastic`).
 const COMPARED: [(Kind, usize); 3] = [(Kind::Flap, 3), (Kind::Lag, 2), (Kind::Torsion, 2)];

@@ -3,7 +3,7 @@
 //! and its Biot-Savart sums bit-identical for any thread count.
 
 use rotor_sim::config::{InflowModel, RotorConfig};
-use rotor_sim::inflow::{drees, glauert};
+use rotor_sim::inflow::momentum::{drees, glauert};
 use rotor_sim::rotor::{RevolutionResult, Rotor};
 use std::f64::consts::PI;
 

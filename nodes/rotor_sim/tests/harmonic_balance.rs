@@ -143,30 +143,14 @@ fn coupled_newton_matches_partitioned_trim() {
 }
 
 /// RFA aerodynamics carries states the harmonic balance does not solve for; the
-/// rotor refuses it with harmonic balance, naming solver.method, at Rotor::new and at
-/// parameter load.
+/// rotor refuses it with harmonic balance, naming solver.method, at Rotor::new (the
+/// params-file check is in the node crate's tests/params.rs).
 #[test]
 fn rfa_with_harmonic_balance_is_refused() {
     let mut cfg = config(BladeModel::Elastic, SolverMethod::HarmonicBalance);
     cfg.aero_model = AeroModel::Rfa;
     let e = Rotor::new(cfg).unwrap_err();
     assert!(e.contains("solver.method") && e.contains("rfa"), "{e}");
-
-    use acf_common::{collect_entries, resolve, ParamsFile};
-    let text = "rotor_sim:\n  ros__parameters:\n    solver: { method: harmonic_balance }\n    aero: { model: rfa }\n";
-    let file = ParamsFile::parse_str(text, std::path::Path::new("case.yaml")).unwrap();
-    let entries = collect_entries(&[file], &[], "/rotor_sim");
-    let p = resolve(&rotor_sim::params::declarations(), &entries, "rotor_sim").unwrap();
-    let e = rotor_sim::params::from_resolved(&p)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("solver.method") && e.contains("rfa"), "{e}");
-    // The time domain takes the same models.
-    let text = "rotor_sim:\n  ros__parameters:\n    aero: { model: rfa }\n";
-    let file = ParamsFile::parse_str(text, std::path::Path::new("case.yaml")).unwrap();
-    let entries = collect_entries(&[file], &[], "/rotor_sim");
-    let p = resolve(&rotor_sim::params::declarations(), &entries, "rotor_sim").unwrap();
-    assert!(rotor_sim::params::from_resolved(&p).is_ok());
 }
 
 /// A flap command reaches the blades through harmonic balance too: with the controls

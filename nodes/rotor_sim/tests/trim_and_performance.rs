@@ -1,9 +1,9 @@
 //! Trimmed rotor against published momentum and blade-element results.
 
 use rotor_sim::config::RotorConfig;
-use rotor_sim::inflow::glauert;
+use rotor_sim::inflow::momentum::glauert;
 use rotor_sim::rotor::{RevolutionResult, Rotor};
-use rotor_sim::trim::attitude;
+use rotor_sim::trim::propulsive::attitude;
 
 fn trimmed(mu: f64) -> (Rotor, RevolutionResult) {
     let mut cfg = RotorConfig::default();
@@ -149,31 +149,4 @@ fn divergence_stops_with_a_message() {
         "{msg}"
     );
     assert!(kept > 0, "nothing ran before the divergence");
-}
-
-/// /tf carries the trim attitude: its quaternion turns the hub's z axis (the shaft)
-/// into the direction the attitude matrix gives, forward-tilted for propulsive trim.
-#[test]
-fn tf_quaternion_is_the_trim_attitude() {
-    let (_, r) = trimmed(0.30);
-    let sc = rotor_sim::scaling::Scaling {
-        radius_m: 4.91,
-        omega_rad_s: 44.4,
-        mass_per_length_kg_m: 5.567,
-        air_density_kg_m3: 1.225,
-        speed_of_sound_m_s: 340.3,
-    };
-    let tf = rotor_sim::messages::trim_tf(&r, &sc);
-    let q = &tf.transforms[0].transform.rotation;
-    let uq =
-        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));
-    let z = uq * nalgebra::Vector3::z();
-    let expect = attitude(r.trim[0], r.trim[5]) * nalgebra::Vector3::z();
-    assert!((z - expect).norm() < 1e-12, "{z:?} vs {expect:?}");
-    assert!(
-        z.x < 0.0,
-        "shaft tilted forward (towards -x) in propulsive trim"
-    );
-    assert_eq!(tf.transforms[0].header.frame_id, "world");
-    assert_eq!(tf.transforms[0].child_frame_id, "rotor_hub");
 }

@@ -3,9 +3,9 @@
 //! so that a flap input is not trimmed out.
 
 use rotor_sim::config::RotorConfig;
+use rotor_sim::config::WindTunnel;
 use rotor_sim::flap::FlapHarmonics;
 use rotor_sim::rotor::Rotor;
-use rotor_sim::trim::WindTunnel;
 use std::f64::consts::PI;
 
 fn config() -> RotorConfig {

@@ -1,8 +1,8 @@
 //! The lockstep protocol's checks on a FlapCommand (DESIGN.md section 3), shared by
 //! the in-process loop and the ROS 2 node so both accept exactly the same commands.
 
-use crate::flap::FlapHarmonics;
 use acf_msgs::FlapCommand;
+use rotor_sim::flap::FlapHarmonics;
 
 /// Largest flap amplitude a command may carry, rad: beyond ~57 deg no flap hinge or
 /// aerodynamic model here means anything, so such a command is a fault, not a request.

@@ -1,20 +1,22 @@
 //! rotor_sim node: the rotor model over ROS 2. Parameters in, revolutions out, one
 //! FlapCommand in before each revolution (DESIGN.md section 3). Thin: every number
-//! comes from the rotor_sim library, exactly as in `acf run --in-process`.
+//! comes from the rotor_sim library, and the loop is the rotor task's
+//! (`rotor_sim_node::task`), exactly as in `acf run --in-process`.
 
 use acf_msgs::std_types::{Clock, TFMessage, WrenchStamped};
-use acf_msgs::{FlapCommand, RevolutionSamples, RotorState, Time, TrimState};
+use acf_msgs::{FlapCommand, RevolutionSamples, RotorState, TrimState};
 use acf_ros::ros2_client::log::LogLevel;
+use acf_ros::ros2_client::{Publisher, Subscription};
 use acf_ros::topics::{CLOCK, FLAP_COMMAND, HUB_WRENCH, REVOLUTION, STATE, TF, TRIM};
 use acf_ros::{NodeHandle, NodeSetup};
-use rotor_sim::lockstep::{check_command, CommandCheck};
-use rotor_sim::messages::{live_view, revolution_samples, trim_state, trim_tf};
-use rotor_sim::rotor::Rotor;
+use rotor_sim_node::messages::live_view;
+use rotor_sim_node::params::RunSettings;
+use rotor_sim_node::task::{Level, Revolution, RotorPort, RotorTask};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 fn main() -> ExitCode {
-    let decls = rotor_sim::params::declarations();
+    let decls = rotor_sim_node::params::declarations();
     let setup = match NodeSetup::from_env("rotor_sim", &decls) {
         Ok(s) => s,
         Err(e) => {
@@ -22,7 +24,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let (cfg, scaling, run) = match rotor_sim::params::from_resolved(&setup.params) {
+    let (cfg, scaling, run) = match rotor_sim_node::params::from_resolved(&setup.params) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("rotor_sim: {e}");
@@ -40,44 +42,134 @@ fn main() -> ExitCode {
 
 type Fail = (u8, String);
 
+/// The task's port on DDS: rotor_sim's publishers and its flap_command subscription.
+struct DdsPort<'a> {
+    h: &'a NodeHandle,
+    scaling: rotor_sim::scaling::Scaling,
+    run: RunSettings,
+    t_rev: String,
+    t_cmd: String,
+    rev: Publisher<RevolutionSamples>,
+    trim: Publisher<TrimState>,
+    state: Publisher<RotorState>,
+    wrench: Publisher<WrenchStamped>,
+    clock: Publisher<Clock>,
+    tf: Publisher<TFMessage>,
+    cmd: Subscription<FlapCommand>,
+}
+
+impl RotorPort for DdsPort<'_> {
+    fn publish(&mut self, rev: &Revolution) -> Result<(), String> {
+        let k = rev.result.revolution;
+        if self.run.publish_state {
+            for (st, w, c) in live_view(
+                &rev.result,
+                &rev.samples,
+                &self.scaling,
+                self.run.state_decimation,
+            ) {
+                // Live view only: a dropped sample is fine, so errors are not fatal.
+                let _ = self.state.publish(st);
+                let _ = self.wrench.publish(w);
+                let _ = self.clock.publish(c);
+            }
+        }
+        let _ = self.tf.publish(rev.tf.clone());
+        self.trim
+            .publish(rev.trim.clone())
+            .map_err(|e| format!("cannot publish TrimState({k}): {e:?}"))?;
+        self.rev.publish(rev.samples.clone()).map_err(|e| {
+            format!(
+                "cannot publish RevolutionSamples({k}) on {}: {e:?}",
+                self.t_rev
+            )
+        })?;
+        let _ = self.clock.publish(rev.clock.clone());
+        Ok(())
+    }
+
+    fn receive(&mut self, timeout_s: f64) -> Result<Option<FlapCommand>, String> {
+        let start = Instant::now();
+        loop {
+            match self.cmd.take() {
+                Ok(Some((cmd, _info))) => return Ok(Some(cmd)),
+                Ok(None) => {
+                    if start.elapsed().as_secs_f64() > timeout_s {
+                        return Ok(None);
+                    }
+                    std::thread::sleep(Duration::from_micros(500));
+                }
+                Err(e) => self.h.log(
+                    LogLevel::Warn,
+                    &format!("undecodable FlapCommand on {}: {e:?}", self.t_cmd),
+                ),
+            }
+        }
+    }
+
+    fn log(&mut self, level: Level, msg: &str) {
+        let level = match level {
+            Level::Info => LogLevel::Info,
+            Level::Warn => LogLevel::Warn,
+            Level::Error => LogLevel::Error,
+        };
+        self.h.log(level, msg);
+    }
+
+    fn source(&self) -> String {
+        self.t_cmd.clone()
+    }
+
+    fn timeout_s(&mut self, mut current: f64) -> f64 {
+        while let Ok(c) = self.h.changes.try_recv() {
+            if c.name == "lockstep.timeout_s" {
+                if let acf_common::ParamValue::Double(v) = c.value {
+                    current = v;
+                }
+            }
+        }
+        current
+    }
+}
+
 fn serve(
     setup: &NodeSetup,
     cfg: rotor_sim::config::RotorConfig,
     scaling: rotor_sim::scaling::Scaling,
-    run: rotor_sim::params::RunSettings,
+    run: RunSettings,
 ) -> Result<(), Fail> {
     let f1 = |e: String| (1u8, e);
     let mut h = NodeHandle::new(setup, &["lockstep.timeout_s"]).map_err(f1)?;
     let t_rev = setup.topic(&REVOLUTION);
     let t_cmd = setup.topic(&FLAP_COMMAND);
-    let pub_rev = h
+    let rev = h
         .publisher::<RevolutionSamples>(&t_rev, &REVOLUTION)
         .map_err(f1)?;
-    let pub_trim = h
+    let trim = h
         .publisher::<TrimState>(&setup.topic(&TRIM), &TRIM)
         .map_err(f1)?;
-    let pub_state = h
+    let state = h
         .publisher::<RotorState>(&setup.topic(&STATE), &STATE)
         .map_err(f1)?;
-    let pub_wrench = h
+    let wrench = h
         .publisher::<WrenchStamped>(&setup.topic(&HUB_WRENCH), &HUB_WRENCH)
         .map_err(f1)?;
-    let pub_clock = h
+    let clock = h
         .publisher::<Clock>(&setup.topic(&CLOCK), &CLOCK)
         .map_err(f1)?;
-    let pub_tf = h
+    let tf = h
         .publisher::<TFMessage>(&setup.topic(&TF), &TF)
         .map_err(f1)?;
-    let sub_cmd = h
+    let cmd = h
         .subscription::<FlapCommand>(&t_cmd, &FLAP_COMMAND)
         .map_err(f1)?;
     h.spin().map_err(f1)?;
-    let mut timeout = run.lockstep_timeout_s;
 
     // Revolution 0 is published only once the analyser listens: with a volatile late
     // joiner the lockstep would otherwise start without it.
+    let timeout = run.lockstep_timeout_s;
     let start = Instant::now();
-    while pub_rev.get_subscription_count(&h.node) == 0 {
+    while rev.get_subscription_count(&h.node) == 0 {
         if start.elapsed().as_secs_f64() > timeout {
             return Err((
                 3,
@@ -86,10 +178,7 @@ fn serve(
         }
         std::thread::sleep(Duration::from_millis(5));
     }
-    let mut rotor = Rotor::new(cfg).map_err(f1)?;
-    if !run.lockstep {
-        rotor.set_flap(run.open_loop_flap.clone());
-    }
+    let mut task = RotorTask::new(cfg, scaling, run.clone()).map_err(f1)?;
     h.log(
         LogLevel::Info,
         &format!(
@@ -97,113 +186,29 @@ fn serve(
             run.lockstep, run.max_revolutions
         ),
     );
-    let rev_period = 2.0 * std::f64::consts::PI / scaling.omega_rad_s;
-    let wall0 = Instant::now();
-    for _ in 0..run.max_revolutions {
-        let k = rotor.revolution();
-        let res = match rotor.run_revolution() {
-            Ok(r) => r,
-            Err(e) => {
-                h.log(LogLevel::Error, &e.to_string());
-                linger();
-                return Err((1, e.to_string()));
-            }
-        };
-        let samples = revolution_samples(&res, &scaling, res.wake_residual);
-        if run.publish_state {
-            for (st, w, c) in live_view(&res, &samples, &scaling, run.state_decimation) {
-                // Live view only: a dropped sample is fine, so errors are not fatal.
-                let _ = pub_state.publish(st);
-                let _ = pub_wrench.publish(w);
-                let _ = pub_clock.publish(c);
-            }
-        }
-        let trim = trim_state(&res, &scaling);
-        let _ = pub_tf.publish(trim_tf(&res, &scaling));
-        pub_trim
-            .publish(trim)
-            .map_err(|e| (1, format!("cannot publish TrimState({k}): {e:?}")))?;
-        pub_rev
-            .publish(samples)
-            .map_err(|e| (1, format!("cannot publish RevolutionSamples({k}): {e:?}")))?;
-        let _ = pub_clock.publish(Clock {
-            clock: Time::from_secs(scaling.time(res.t0 + 2.0 * std::f64::consts::PI)),
-        });
-        if run.realtime {
-            let due = wall0 + Duration::from_secs_f64(rev_period * (k + 1) as f64);
-            if let Some(d) = due.checked_duration_since(Instant::now()) {
-                std::thread::sleep(d);
-            }
-        }
-        while let Ok(c) = h.changes.try_recv() {
-            if c.name == "lockstep.timeout_s" {
-                if let acf_common::ParamValue::Double(v) = c.value {
-                    timeout = v;
-                }
-            }
-        }
-        if !run.lockstep {
-            continue;
-        }
-        let next = k + 1;
-        let cmd = wait_command(&h, &sub_cmd, next, timeout, &t_cmd)?;
-        let hold = cmd.1 == "hold";
-        rotor.set_flap(cmd.0);
-        if hold && run.stop_on_hold {
-            h.log(
-                LogLevel::Info,
-                &format!("controller holds after revolution {k}: run complete"),
-            );
-            break;
-        }
+    let mut port = DdsPort {
+        h: &h,
+        scaling,
+        run,
+        t_rev,
+        t_cmd,
+        rev,
+        trim,
+        state,
+        wrench,
+        clock,
+        tf,
+        cmd,
+    };
+    let r = task.run(&mut port);
+    if let Err(e) = &r {
+        h.log(LogLevel::Error, &e.to_string());
     }
     linger();
-    Ok(())
+    r.map(|_| ()).map_err(|e| (e.exit_code(), e.to_string()))
 }
 
 /// Give reliable writers time to deliver the last samples before the process exits.
 fn linger() {
     std::thread::sleep(Duration::from_millis(500));
-}
-
-/// Wait for the FlapCommand of revolution `next`; stale, early and malformed commands
-/// are logged and ignored; none within the timeout stops the run.
-fn wait_command(
-    h: &NodeHandle,
-    sub: &acf_ros::ros2_client::Subscription<FlapCommand>,
-    next: u64,
-    timeout: f64,
-    topic: &str,
-) -> Result<(rotor_sim::flap::FlapHarmonics, String), Fail> {
-    let start = Instant::now();
-    loop {
-        match sub.take() {
-            Ok(Some((cmd, _info))) => match check_command(&cmd, next) {
-                CommandCheck::Accept(f) => return Ok((f, cmd.mode)),
-                CommandCheck::Stale { got } => h.log(
-                    LogLevel::Warn,
-                    &format!("ignored stale FlapCommand for revolution {got} on {topic} (waiting for {next})"),
-                ),
-                CommandCheck::Early { got } => h.log(
-                    LogLevel::Warn,
-                    &format!("ignored FlapCommand for future revolution {got} on {topic} (waiting for {next})"),
-                ),
-                CommandCheck::Invalid(why) => {
-                    h.log(LogLevel::Error, &format!("rejected FlapCommand for revolution {next} on {topic}: {why}"))
-                }
-            },
-            Ok(None) => {
-                if start.elapsed().as_secs_f64() > timeout {
-                    let msg = format!(
-                        "no FlapCommand for revolution {next} on {topic} within {timeout} s: is acf_controller running? Stopping; the bag keeps what came before"
-                    );
-                    h.log(LogLevel::Error, &msg);
-                    linger();
-                    return Err((3, msg));
-                }
-                std::thread::sleep(Duration::from_micros(500));
-            }
-            Err(e) => h.log(LogLevel::Warn, &format!("undecodable FlapCommand on {topic}: {e:?}")),
-        }
-    }
 }

@@ -1,9 +1,9 @@
 //! Results as acf_msgs messages (SI, DESIGN.md section 3), built the same way in one
 //! process and in the ROS 2 node so both give identical numbers.
 
-use crate::rotor::RevolutionResult;
-use crate::scaling::Scaling;
 use acf_msgs::{Header, RevolutionSamples, Time, TrimState};
+use rotor_sim::rotor::RevolutionResult;
+use rotor_sim::scaling::Scaling;
 
 fn header(t: f64, frame: &str) -> Header {
     Header {
@@ -149,7 +149,7 @@ pub fn live_view(
 /// by the attitude of the trim (alpha_R nose down, then phi_R).
 pub fn trim_tf(r: &RevolutionResult, sc: &Scaling) -> acf_msgs::std_types::TFMessage {
     use acf_msgs::std_types::{Quaternion, TFMessage, Transform, TransformStamped, Vector3};
-    let m = crate::trim::attitude(r.trim[0], r.trim[5]);
+    let m = rotor_sim::trim::propulsive::attitude(r.trim[0], r.trim[5]);
     let q = nalgebra::UnitQuaternion::from_matrix(&m);
     let t_end = r.t0 + 2.0 * std::f64::consts::PI;
     TFMessage {

@@ -2,10 +2,10 @@
 //! sources) and their conversion into the model's configuration. Nested keys of the
 //! params file map to these dotted names (DESIGN.md section 5).
 
-use crate::config::{AeroModel, BladeModel, InflowModel, RotorConfig, SolverMethod};
-use crate::flap::FlapHarmonics;
-use crate::scaling::Scaling;
 use acf_common::{ParamDecl, ParamError, Resolved};
+use rotor_sim::config::{AeroModel, BladeModel, InflowModel, RotorConfig, SolverMethod};
+use rotor_sim::flap::FlapHarmonics;
+use rotor_sim::scaling::Scaling;
 
 /// Run-level settings of the simulator node.
 #[derive(Clone, Debug, PartialEq)]
@@ -306,11 +306,11 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
     ];
     el.tension_torsion = p.bool("blade.tension_torsion")?;
     el.mode_basis = if p.str("blade.mode_basis")? == "fem" {
-        crate::config::ModeBasis::Fem
+        rotor_sim::config::ModeBasis::Fem
     } else {
-        crate::config::ModeBasis::Galerkin
+        rotor_sim::config::ModeBasis::Galerkin
     };
-    el.sections = crate::structure::SectionTable {
+    el.sections = rotor_sim::structure::sections::SectionTable {
         r: p.f64_array("blade.sections.r")?.to_vec(),
         mass: p.f64_array("blade.sections.mass")?.to_vec(),
         ei_flap: p.f64_array("blade.sections.ei_flap")?.to_vec(),
@@ -424,7 +424,7 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
         panels[1].max(1) as usize,
         panels[2].max(1) as usize,
     ];
-    c.rfa = crate::config::RfaSettings {
+    c.rfa = rotor_sim::config::RfaSettings {
         lags: p.usize("aero.rfa.lags")?,
         panels: p.usize("aero.rfa.panels")?,
         machs: p.f64_array("aero.rfa.machs")?.to_vec(),
@@ -441,7 +441,7 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
     c.trim.held = p.str("trim.mode")? == "none";
     if p.str("trim.mode")? == "wind_tunnel" {
         let ct = p.f64("trim.thrust_coefficient")?;
-        c.trim.wind_tunnel = Some(crate::trim::WindTunnel {
+        c.trim.wind_tunnel = Some(rotor_sim::config::WindTunnel {
             shaft_angle: deg(p.f64("trim.shaft_angle_deg")?),
             thrust_coefficient: if ct > 0.0 {
                 ct
@@ -493,9 +493,9 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
     wk.tip_core = p.f64("inflow.wake.tip_core_chords")? * c.rotor.chord;
     wk.near_core = p.f64("inflow.wake.near_wake_core_chords")? * c.rotor.chord;
     wk.core = if p.str("inflow.wake.core_model")? == "scully" {
-        crate::vortex::Core::Scully
+        rotor_sim::inflow::vortex::Core::Scully
     } else {
-        crate::vortex::Core::Vatistas2
+        rotor_sim::inflow::vortex::Core::Vatistas2
     };
     wk.viscosity = p.f64("inflow.wake.kinematic_viscosity_m2_s")?
         / (scaling.omega_rad_s * scaling.radius_m * scaling.radius_m);
@@ -534,7 +534,7 @@ pub fn from_resolved(p: &Resolved) -> Result<(RotorConfig, Scaling, RunSettings)
     };
     if c.blade_model == BladeModel::Elastic {
         for blade in 0..c.rotor.blades {
-            crate::elastic::ElasticBlade::new(&c, blade).map_err(|m| {
+            rotor_sim::structure::elastic::ElasticBlade::new(&c, blade).map_err(|m| {
                 // The messages start with the parameter they are about.
                 let key = m
                     .split_whitespace()

@@ -629,7 +629,7 @@ mod tests {
     #[test]
     fn incompressible_limit_is_theodorsen() {
         let hinge = 0.5;
-        let t = crate::theodorsen::TFunctions::new(hinge, 0.0).t;
+        let t = crate::aero::theodorsen::TFunctions::new(hinge, 0.0).t;
         let (t1, t4, t10, t11) = (t[0], t[3], t[9], t[10]);
         let q_of = |k: f64| airloads(60, hinge, 0.0, k, 0.0).unwrap();
         for k in [0.1, 0.5, 1.0, 2.0] {
@@ -673,7 +673,7 @@ mod tests {
     #[test]
     fn steady_limit_is_prandtl_glauert() {
         let lat = Lattice::new(80, 0.5, -0.5).unwrap();
-        let t10 = crate::theodorsen::TFunctions::new(0.5, -0.5).t[9];
+        let t10 = crate::aero::theodorsen::TFunctions::new(0.5, -0.5).t[9];
         for m in [0.0, 0.3, 0.5, 0.7] {
             let beta = (1.0f64 - m * m).sqrt();
             let q = lat.oscillatory(1e-6, m).unwrap();
@@ -694,7 +694,7 @@ mod tests {
         // NACA Report 496's T-functions, C(k) = 1, k = 0): about the quarter chord
         // Cm = -(T4 + T10)/2 per unit delta; about the hinge
         // Ch = -(T5 - T4 T10 + T12 T10)/(2 pi).
-        let t = crate::theodorsen::TFunctions::new(0.5, -0.5).t;
+        let t = crate::aero::theodorsen::TFunctions::new(0.5, -0.5).t;
         let q = lat.oscillatory(1e-6, 0.0).unwrap();
         let cm = -(t[3] + t[9]) / 2.0;
         let ch = -(t[4] - t[3] * t[9] + t[11] * t[9]) / (2.0 * PI);

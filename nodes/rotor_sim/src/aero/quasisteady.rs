@@ -12,7 +12,7 @@
 //! Theodorsen's plunge h is positive down, so his (U alpha + h_dot) is our w_n and his
 //! h_ddot is minus the upward normal acceleration of the section.
 
-use crate::theodorsen::TFunctions;
+use crate::aero::theodorsen::TFunctions;
 use std::f64::consts::PI;
 
 /// Parameters of the section aerodynamics, fixed for a blade.

@@ -11,7 +11,7 @@
 //! the summed squared error, each element relative to its largest magnitude over k, over
 //! all Mach numbers (Nelder-Mead on log gamma).
 
-use crate::possio::{airloads, C64};
+use crate::aero::possio::{airloads, C64};
 use nalgebra::{DMatrix, DVector};
 #[cfg(test)]
 use std::f64::consts::PI;
@@ -553,7 +553,7 @@ impl AeroCtx<'_> {
         &mut self,
         si: usize,
         t: f64,
-        m: &crate::aero::SectionMotion,
+        m: &crate::aero::quasisteady::SectionMotion,
         a: f64,
         b: f64,
         cf: f64,

@@ -65,7 +65,7 @@
 //! residual of eq. 6 measures the change of the peak bound circulation between
 //! revolutions.
 
-use crate::vortex::{core_radius, induce, unit_z, Core, Points, Segments};
+use crate::inflow::vortex::{core_radius, induce, unit_z, Core, Points, Segments};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 

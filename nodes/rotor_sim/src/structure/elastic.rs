@@ -27,12 +27,15 @@
 //!
 //! State: x = [q (n), q_dot (n)], q the modal amplitudes (unit tip value per mode).
 
-use crate::aero::{SectionAero, SectionMotion};
-use crate::blade::{rot_flap, rot_lag, rot_x, BladeInput, BladeOutput};
+use crate::aero::quasisteady::{SectionAero, SectionMotion};
+use crate::aero::theodorsen::TFunctions;
 use crate::config::RotorConfig;
 use crate::quadrature::composite;
-use crate::structure::{basis, stiffness_for_targets, BladeStructure, Family, Mode};
-use crate::theodorsen::TFunctions;
+use crate::structure::sections::{basis, stiffness_for_targets, BladeStructure, Family, Mode};
+use crate::{
+    structure::blade::{BladeInput, BladeOutput},
+    structure::rigid::{rot_flap, rot_lag, rot_x},
+};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// One spanwise slice for inertia and aerodynamics.
@@ -113,7 +116,7 @@ pub fn structure_of(cfg: &RotorConfig, blade: usize) -> Result<BladeStructure, S
     };
     let base = BladeStructure {
         e: el.hub_offset,
-        uniform: crate::structure::Section {
+        uniform: crate::structure::sections::Section {
             mass: 1.0,
             ei_flap: r.ei_flap,
             ei_lag: r.ei_lag,
@@ -148,9 +151,11 @@ impl ElasticBlade {
         }
         let modes = match cfg.elastic.mode_basis {
             crate::config::ModeBasis::Galerkin => basis(&s, counts)?,
-            crate::config::ModeBasis::Fem => {
-                crate::fem::basis_modes(&s, counts, crate::fem::BASIS_ELEMENTS)?
-            }
+            crate::config::ModeBasis::Fem => crate::structure::fem::basis_modes(
+                &s,
+                counts,
+                crate::structure::fem::BASIS_ELEMENTS,
+            )?,
         };
         let n = modes.len();
         let e = s.e;
@@ -352,7 +357,7 @@ impl ElasticBlade {
         &self,
         x: &[f64],
         u: &BladeInput,
-        mut aero: Option<crate::rfa::AeroCtx>,
+        mut aero: Option<crate::aero::rfa::AeroCtx>,
         out: Option<&mut BladeOutput>,
         dx: &mut [f64],
     ) {
@@ -885,8 +890,10 @@ mod tests {
         // Out of plane now has EI_z = 0.0301: the uniform Ritz flap frequency of that
         // stiffness; in plane EI_y = 0.0106 with the -Omega^2 term.
         let flap_stiff =
-            crate::beam_modes::rotating_bending_modes(0.0301, 0.0, false, 9)[0].frequency;
-        let lag_soft = crate::beam_modes::rotating_bending_modes(0.0106, 0.0, true, 9)[0].frequency;
+            crate::structure::beam_modes::rotating_bending_modes(0.0301, 0.0, false, 9)[0]
+                .frequency;
+        let lag_soft =
+            crate::structure::beam_modes::rotating_bending_modes(0.0106, 0.0, true, 9)[0].frequency;
         assert!(
             pitched.iter().any(|f| (f - flap_stiff).abs() < 0.01),
             "{pitched:?} should hold {flap_stiff}"

@@ -26,7 +26,8 @@
 //! this blade; `FemSettings::axial_stiffness` overrides it.
 
 use crate::quadrature::gauss_legendre;
-use crate::structure::{BladeStructure, Family};
+use crate::structure::sections::{BladeStructure, Family};
+use crate::structure::shape::{hermite, lagrange};
 use nalgebra::{DMatrix, DVector, SMatrix};
 
 /// Default number of equal beam elements along the blade.
@@ -150,46 +151,6 @@ struct Coefficients {
     propeller: f64,
     /// Tension-torsion stiffness T k_A^2 at unit speed (0 when the term is off).
     tension_torsion: f64,
-}
-
-/// Cubic Hermite functions on [0, 1] for value and slope at both ends of an element of
-/// length `l`, with their first and second x-derivatives.
-pub(crate) fn hermite(xi: f64, l: f64) -> ([f64; 4], [f64; 4], [f64; 4]) {
-    let (x2, x3) = (xi * xi, xi * xi * xi);
-    let n = [
-        1.0 - 3.0 * x2 + 2.0 * x3,
-        l * (xi - 2.0 * x2 + x3),
-        3.0 * x2 - 2.0 * x3,
-        l * (x3 - x2),
-    ];
-    let d = [
-        (-6.0 * xi + 6.0 * x2) / l,
-        1.0 - 4.0 * xi + 3.0 * x2,
-        (6.0 * xi - 6.0 * x2) / l,
-        3.0 * x2 - 2.0 * xi,
-    ];
-    let c = [
-        (-6.0 + 12.0 * xi) / (l * l),
-        (-4.0 + 6.0 * xi) / l,
-        (6.0 - 12.0 * xi) / (l * l),
-        (6.0 * xi - 2.0) / l,
-    ];
-    (n, d, c)
-}
-
-/// Quadratic Lagrange functions on nodes xi = 0, 1/2, 1 and their x-derivatives.
-pub(crate) fn lagrange(xi: f64, l: f64) -> ([f64; 3], [f64; 3]) {
-    let n = [
-        (1.0 - xi) * (1.0 - 2.0 * xi),
-        4.0 * xi * (1.0 - xi),
-        xi * (2.0 * xi - 1.0),
-    ];
-    let d = [
-        (4.0 * xi - 3.0) / l,
-        (4.0 - 8.0 * xi) / l,
-        (4.0 * xi - 1.0) / l,
-    ];
-    (n, d)
 }
 
 /// Add c a_i a_j into the block `idx` of `m`.
@@ -567,8 +528,8 @@ pub fn basis_modes(
     s: &BladeStructure,
     counts: [usize; 3],
     elements: usize,
-) -> Result<Vec<crate::structure::Mode>, String> {
-    use crate::structure::Mode;
+) -> Result<Vec<crate::structure::sections::Mode>, String> {
+    use crate::structure::sections::Mode;
     let settings = FemSettings {
         elements,
         ..FemSettings::default()
@@ -646,7 +607,7 @@ mod tests {
         (v.transpose() * a * v)[(0, 0)]
     }
 
-    use crate::structure::table_1_blade as table_1;
+    use crate::structure::sections::table_1_blade as table_1;
 
     /// Both element matrices are symmetric (they come from quadratic forms).
     #[test]

@@ -21,8 +21,8 @@
 //! coupling acts in the time-domain equations (`elastic`), where the pitch is known,
 //! and `coupled_frequencies` shows it on the free vibration at a given pitch.
 
-use crate::beam_modes::CantileverMode;
 use crate::quadrature::composite;
+use crate::structure::beam_modes::CantileverMode;
 use nalgebra::{DMatrix, SymmetricEigen};
 
 /// Most Ritz functions per family (the paper's 9 exact cantilever modes).
@@ -333,7 +333,7 @@ impl Mode {
         let xi = x / h - k as f64;
         match n {
             Nodal::Hermite(e) => {
-                let (f, d, c) = crate::fem::hermite(xi, h);
+                let (f, d, c) = crate::structure::shape::hermite(xi, h);
                 (0..4).fold((0.0, 0.0, 0.0), |a, i| {
                     (
                         a.0 + f[i] * e[k][i],
@@ -343,7 +343,7 @@ impl Mode {
                 })
             }
             Nodal::Lagrange(e) => {
-                let (f, d) = crate::fem::lagrange(xi, h);
+                let (f, d) = crate::structure::shape::lagrange(xi, h);
                 let c = [4.0 / (h * h), -8.0 / (h * h), 4.0 / (h * h)];
                 (0..3).fold((0.0, 0.0, 0.0), |a, i| {
                     (
@@ -545,7 +545,7 @@ pub(crate) fn table_1_blade() -> BladeStructure {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::beam_modes::rotating_bending_modes;
+    use crate::structure::beam_modes::rotating_bending_modes;
 
     use super::table_1_blade as table_1;
 

@@ -25,15 +25,15 @@
 //! `Rotor::trim_harmonic_balance` solves trim, response and inflow at once (the
 //! section's coupled solution).
 
-use crate::blade::{BladeInput, BladeOutput, Induced};
+use crate::aero::rfa::{AeroBase, AeroCtx, SectionModel};
 use crate::config::{InflowModel, RotorConfig, SolverMethod};
-use crate::dynamics::Blade;
 use crate::flap::{FlapHarmonics, FlapSchedule};
-use crate::harmonic_balance::{self as hb, Collocation, HbError};
-use crate::inflow::{drees, glauert, InflowState};
-use crate::rfa::{AeroBase, AeroCtx, SectionModel};
-use crate::trim::{Helicopter, TrimVars, TRIM_NAMES};
-use crate::wake::{BladeSample, FreeWake};
+use crate::inflow::free_wake::{BladeSample, FreeWake};
+use crate::inflow::momentum::{drees, glauert, InflowState};
+use crate::solver::collocation::{self as hb, Collocation, HbError};
+use crate::structure::blade::Blade;
+use crate::structure::blade::{BladeInput, BladeOutput, Induced};
+use crate::trim::propulsive::{Helicopter, TrimVars, TRIM_NAMES};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -311,7 +311,7 @@ impl Rotor {
             });
         let wake = match cfg.inflow_model {
             InflowModel::FreeWake => {
-                let settings = crate::wake::WakeSettings {
+                let settings = crate::inflow::free_wake::WakeSettings {
                     chord: cfg.rotor.chord,
                     ..cfg.wake.clone()
                 };

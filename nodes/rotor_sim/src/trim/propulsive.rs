@@ -21,8 +21,8 @@
 //!   only balances the main-rotor torque and side force; it does not reach the
 //!   4/rev hub loads.
 
-use crate::config::RotorConfig;
-use crate::inflow::glauert;
+use crate::config::{RotorConfig, WindTunnel};
+use crate::inflow::momentum::glauert;
 use nalgebra::{Matrix3, Vector3};
 
 /// Names of the six trim variables, in the order of eq. 4.
@@ -32,18 +32,6 @@ pub const TRIM_NAMES: [&str; 6] = [
 
 /// The trim variables of eq. 4, rad: [alpha_R, theta_0, theta_1c, theta_1s, theta_p, phi_R].
 pub type TrimVars = [f64; 6];
-
-/// Wind-tunnel trim (the correlation study's test condition, paper section 6.2): the
-/// shaft angle is set, collective and cyclic trim the thrust to a target and the mean
-/// hub pitch and roll moments to zero; the controls are then held.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WindTunnel {
-    /// Shaft angle alpha_s, rad, positive nose down (disk tilted forward into the
-    /// stream, as alpha_R of eq. 4).
-    pub shaft_angle: f64,
-    /// Thrust coefficient target C_T = T / (rho pi R^2 (Omega R)^2).
-    pub thrust_coefficient: f64,
-}
 
 /// The helicopter around the rotor (parameters built once).
 #[derive(Clone, Debug)]
