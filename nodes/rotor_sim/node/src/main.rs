@@ -84,7 +84,7 @@ impl RotorPort for DdsPort<'_> {
                 self.t_rev
             )
         })?;
-        let _ = self.clock.publish(rev.clock.clone());
+        let _ = self.clock.publish(rev.clock);
         Ok(())
     }
 
