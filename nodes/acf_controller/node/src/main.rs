@@ -2,7 +2,6 @@
 //! and a ControllerStatus. Weight changes (`ros2 param set`) apply at the next
 //! HubHarmonics, i.e. at a revolution boundary.
 
-use acf_common::ParamValue;
 use acf_controller::Controller;
 use acf_msgs::{ControllerStatus, FlapCommand, HubHarmonics};
 use acf_ros::ros2_client::log::LogLevel;
@@ -46,25 +45,26 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
     let pub_status = h.publisher::<ControllerStatus>(&setup.topic(&STATUS), &STATUS)?;
     h.spin()?;
     let mut c = Controller::new(params.clone()).map_err(|e| e.to_string())?;
-    let mut w = (params.w_z, params.w_u, params.w_du);
+    // The parameters as they stand: a live change is applied to them and converted by
+    // the same table as at start-up, so no key is named here.
+    let mut live = setup.params.clone();
     loop {
         match sub.take() {
             Ok(Some((hh, _))) => {
                 let mut changed = false;
                 while let Ok(ch) = h.changes.try_recv() {
-                    if let ParamValue::Double(v) = ch.value {
-                        match ch.name.as_str() {
-                            "weights.z" => w.0 = v,
-                            "weights.u" => w.1 = v,
-                            "weights.du" => w.2 = v,
-                            _ => continue,
-                        }
-                        changed = true;
-                    }
+                    changed |= live.set(&ch.name, ch.value).is_ok();
                 }
                 if changed {
-                    match c.set_weights(w.0, w.1, w.2) {
-                        Ok(()) => h.log(
+                    let set = acf_controller::node_params::from_resolved(&live)
+                        .map_err(|e| e.to_string())
+                        .and_then(|p| {
+                            c.set_weights(p.w_z, p.w_u, p.w_du)
+                                .map(|()| (p.w_z, p.w_u, p.w_du))
+                                .map_err(|e| e.to_string())
+                        });
+                    match set {
+                        Ok(w) => h.log(
                             LogLevel::Info,
                             &format!(
                                 "weights now W_z {} W_u {} W_du {} from revolution {}",

@@ -27,6 +27,7 @@ mod file;
 mod origin;
 mod resolve;
 mod scalar;
+mod table;
 mod value;
 mod yaml;
 
@@ -36,4 +37,5 @@ pub use file::{collect_entries, node_key_matches, ParamsFile};
 pub use origin::{Origin, ParamEntry, Position};
 pub use resolve::{resolve, suggest, Resolved, ResolvedParam};
 pub use scalar::parse_override;
+pub use table::{Field, FieldValue, Table};
 pub use value::{ParamType, ParamValue};
