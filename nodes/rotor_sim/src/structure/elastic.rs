@@ -28,10 +28,12 @@
 //! State: x = [q (n), q_dot (n)], q the modal amplitudes (unit tip value per mode).
 
 use crate::aero::quasisteady::SectionAero;
-use crate::aero::theodorsen::TFunctions;
 use crate::config::RotorConfig;
 use crate::quadrature::composite;
 use crate::structure::sections::{basis, stiffness_for_targets, BladeStructure, Family, Mode};
+use crate::structure::stations::{
+    flap_hinge_y, flap_masses, flap_span, section_aero, span_stations,
+};
 
 mod derivatives;
 
@@ -138,164 +140,165 @@ pub fn structure_of(cfg: &RotorConfig, blade: usize) -> Result<BladeStructure, S
     Ok(s)
 }
 
+/// The Galerkin basis `elastic.modes` (flap, lag, torsion counts) of the structure:
+/// rotating modes by Rayleigh-Ritz or by beam finite elements (section 3.1).
+fn modal_basis(cfg: &RotorConfig, s: &BladeStructure) -> Result<Vec<Mode>, String> {
+    let counts = cfg.elastic.modes;
+    if counts[0] + counts[1] + counts[2] == 0 {
+        return Err("blade.modes: at least one mode is needed".into());
+    }
+    match cfg.elastic.mode_basis {
+        crate::config::ModeBasis::Galerkin => basis(s, counts),
+        crate::config::ModeBasis::Fem => {
+            crate::structure::fem::basis_modes(s, counts, crate::structure::fem::BASIS_ELEMENTS)
+        }
+    }
+}
+
+/// Foreshortening matrix A_jk(x) = integral_0^x s_j' s_k' of one bending family's modes
+/// (row-major), so that that family's u_F(x) = -1/2 q^T A q (module doc).
+fn foreshortening_matrix(modes: &[Mode], x: f64, fam: Family) -> Vec<f64> {
+    let idx: Vec<usize> = (0..modes.len())
+        .filter(|&k| modes[k].family == fam)
+        .collect();
+    let mut a = vec![0.0; idx.len() * idx.len()];
+    if x > 0.0 {
+        let (xs, ws) = composite(0.0, x, 8, 6);
+        for (xi, wi) in xs.iter().zip(&ws) {
+            let d: Vec<f64> = idx.iter().map(|&k| modes[k].eval(*xi).1).collect();
+            for j in 0..idx.len() {
+                for k in 0..idx.len() {
+                    a[j * idx.len() + k] += wi * d[j] * d[k];
+                }
+            }
+        }
+    }
+    a
+}
+
+/// The inertia and aerodynamic slices, root e to tip, the flap r1..r2 on panels of its
+/// own: mass, mode values, slopes and foreshortening matrices at each.
+fn slices(cfg: &RotorConfig, s: &BladeStructure, modes: &[Mode], x1: f64, x2: f64) -> Vec<Slice> {
+    let e = s.e;
+    span_stations(cfg, e, x1, x2)
+        .into_iter()
+        .map(|(r, w, on_flap)| {
+            let x = r - e;
+            let ev: Vec<(f64, f64, f64)> = modes.iter().map(|m| m.eval(x)).collect();
+            Slice {
+                x,
+                r,
+                w,
+                m: s.at(x).mass * w,
+                on_flap,
+                val: ev.iter().map(|v| v.0).collect(),
+                slope: ev.iter().map(|v| v.1).collect(),
+                a_w: foreshortening_matrix(modes, x, Family::Flap),
+                a_v: foreshortening_matrix(modes, x, Family::Lag),
+            }
+        })
+        .collect()
+}
+
+/// Points of the strain-energy quadrature over the blade length: stiffnesses, T k_A^2
+/// (tension from the centrifugal load) and each mode's curvature (bending) or value
+/// and slope (torsion).
+fn strain_points(s: &BladeStructure, modes: &[Mode]) -> Vec<StrainPoint> {
+    let e = s.e;
+    let ka_sq = s.ka_sq();
+    let (xq, wq) = composite(0.0, s.length(), 16, 4);
+    let tension = s.tension(&xq);
+    xq.iter()
+        .zip(&wq)
+        .zip(&tension)
+        .map(|((x, w), t)| {
+            let sec = s.at(*x);
+            let ev: Vec<(f64, f64, f64)> = modes.iter().map(|m| m.eval(*x)).collect();
+            StrainPoint {
+                w: *w,
+                r: e + x,
+                ei_flap: sec.ei_flap,
+                ei_lag: sec.ei_lag,
+                gj: sec.gj,
+                tension_ka: if s.tension_torsion { t * ka_sq } else { 0.0 },
+                d2: modes
+                    .iter()
+                    .zip(&ev)
+                    .map(|(m, v)| {
+                        if m.family == Family::Torsion {
+                            v.0
+                        } else {
+                            v.2
+                        }
+                    })
+                    .collect(),
+                d1: ev.iter().map(|v| v.1).collect(),
+            }
+        })
+        .collect()
+}
+
+/// Modal damping 2 zeta omega M_kk per mode (zeta from `rotor.damping` by family), on
+/// the basis' generalized masses M_kk (m k_m^2 for torsion).
+fn modal_damping(cfg: &RotorConfig, s: &BladeStructure, modes: &[Mode]) -> Vec<f64> {
+    let km_sq = s.km_sq();
+    let (xd, wd) = s.quadrature();
+    modes
+        .iter()
+        .map(|m| {
+            let zeta = match m.family {
+                Family::Flap => cfg.rotor.damping[0],
+                Family::Lag => cfg.rotor.damping[1],
+                Family::Torsion => cfg.rotor.damping[2],
+            };
+            let mass: f64 = xd
+                .iter()
+                .zip(&wd)
+                .map(|(x, w)| {
+                    let k = if m.family == Family::Torsion {
+                        km_sq
+                    } else {
+                        1.0
+                    };
+                    w * s.at(*x).mass * k * m.eval(*x).0.powi(2)
+                })
+                .sum();
+            2.0 * zeta * m.frequency * mass
+        })
+        .collect()
+}
+
 impl ElasticBlade {
     /// Build blade `blade` (0-based) of the configuration.
     pub fn new(cfg: &RotorConfig, blade: usize) -> Result<Self, String> {
         let s = structure_of(cfg, blade)?;
-        let counts = cfg.elastic.modes;
-        if counts[0] + counts[1] + counts[2] == 0 {
-            return Err("blade.modes: at least one mode is needed".into());
-        }
-        let modes = match cfg.elastic.mode_basis {
-            crate::config::ModeBasis::Galerkin => basis(&s, counts)?,
-            crate::config::ModeBasis::Fem => crate::structure::fem::basis_modes(
-                &s,
-                counts,
-                crate::structure::fem::BASIS_ELEMENTS,
-            )?,
-        };
-        let n = modes.len();
-        let e = s.e;
-        let len = s.length();
-        let (km_sq, ka_sq) = (s.km_sq(), s.ka_sq());
-
-        let f = &cfg.flap;
-        let (x1, x2) = (f.center - 0.5 * f.span, f.center + 0.5 * f.span);
-        if !(x1 > e && x2 < 1.0) {
-            return Err(format!(
-                "flap from r = {x1:.3} to {x2:.3} must lie between the blade root e = {e:.3} and the tip"
-            ));
-        }
-        let sp = &cfg.solver;
-        let fore = |x: f64, fam: Family| -> Vec<f64> {
-            let idx: Vec<usize> = (0..n).filter(|&k| modes[k].family == fam).collect();
-            let mut a = vec![0.0; idx.len() * idx.len()];
-            if x > 0.0 {
-                let (xs, ws) = composite(0.0, x, 8, 6);
-                for (xi, wi) in xs.iter().zip(&ws) {
-                    let d: Vec<f64> = idx.iter().map(|&k| modes[k].eval(*xi).1).collect();
-                    for j in 0..idx.len() {
-                        for k in 0..idx.len() {
-                            a[j * idx.len() + k] += wi * d[j] * d[k];
-                        }
-                    }
-                }
-            }
-            a
-        };
-        let mut slices = Vec::new();
-        for (lo, hi, panels, on_flap) in [
-            (e, x1, sp.span_panels[0], false),
-            (x1, x2, sp.span_panels[1], true),
-            (x2, 1.0, sp.span_panels[2], false),
-        ] {
-            let (rs, ws) = composite(lo, hi, panels.max(1), sp.span_points.max(1));
-            for (r, w) in rs.into_iter().zip(ws) {
-                let x = r - e;
-                let ev: Vec<(f64, f64, f64)> = modes.iter().map(|m| m.eval(x)).collect();
-                slices.push(Slice {
-                    x,
-                    r,
-                    w,
-                    m: s.at(x).mass * w,
-                    on_flap,
-                    val: ev.iter().map(|v| v.0).collect(),
-                    slope: ev.iter().map(|v| v.1).collect(),
-                    a_w: fore(x, Family::Flap),
-                    a_v: fore(x, Family::Lag),
-                });
-            }
-        }
-        let (xq, wq) = composite(0.0, len, 16, 4);
-        let tension = s.tension(&xq);
-        let strain = xq
+        let modes = modal_basis(cfg, &s)?;
+        let (x1, x2) = flap_span(cfg, s.e, "blade root")?;
+        let slices = slices(cfg, &s, &modes, x1, x2);
+        let strain = strain_points(&s, &modes);
+        let damping = modal_damping(cfg, &s, &modes);
+        let flap_points = slices
             .iter()
-            .zip(&wq)
-            .zip(&tension)
-            .map(|((x, w), t)| {
-                let sec = s.at(*x);
-                let ev: Vec<(f64, f64, f64)> = modes.iter().map(|m| m.eval(*x)).collect();
-                StrainPoint {
-                    w: *w,
-                    r: e + x,
-                    ei_flap: sec.ei_flap,
-                    ei_lag: sec.ei_lag,
-                    gj: sec.gj,
-                    tension_ka: if s.tension_torsion { t * ka_sq } else { 0.0 },
-                    d2: modes
-                        .iter()
-                        .zip(&ev)
-                        .map(|(m, v)| {
-                            if m.family == Family::Torsion {
-                                v.0
-                            } else {
-                                v.2
-                            }
-                        })
-                        .collect(),
-                    d1: ev.iter().map(|v| v.1).collect(),
-                }
-            })
-            .collect();
-        // Modal damping 2 zeta omega M_kk on the basis' generalized masses.
-        let (xd, wd) = s.quadrature();
-        let damping = modes
-            .iter()
-            .map(|m| {
-                let zeta = match m.family {
-                    Family::Flap => cfg.rotor.damping[0],
-                    Family::Lag => cfg.rotor.damping[1],
-                    Family::Torsion => cfg.rotor.damping[2],
-                };
-                let mass: f64 = xd
-                    .iter()
-                    .zip(&wd)
-                    .map(|(x, w)| {
-                        let k = if m.family == Family::Torsion {
-                            km_sq
-                        } else {
-                            1.0
-                        };
-                        w * s.at(*x).mass * k * m.eval(*x).0.powi(2)
-                    })
-                    .sum();
-                2.0 * zeta * m.frequency * mass
-            })
+            .enumerate()
+            .filter(|(_, sl)| sl.on_flap)
+            .flat_map(|(i, sl)| flap_masses(cfg, sl.w).map(|(d, m)| (i, d, m)))
             .collect();
         let c = cfg.rotor.chord;
-        let b = 0.5 * c;
-        let a = cfg.elastic_axis();
-        let hinge_c = cfg.flap_hinge();
-        let c_f = f.chord_ratio * c;
-        let mut flap_points = Vec::new();
-        for (i, sl) in slices.iter().enumerate().filter(|(_, s)| s.on_flap) {
-            for sgn in [-1.0, 1.0] {
-                let d = 0.5 * c_f + sgn * c_f / (2.0 * 3f64.sqrt());
-                flap_points.push((i, d, 0.5 * f.mass_ratio * sl.w));
-            }
-        }
         Ok(ElasticBlade {
             structure: s,
             modes,
-            n: counts,
+            n: cfg.elastic.modes,
             precone: cfg.rotor.precone,
             twist: cfg.rotor.twist,
             damping,
             slices,
             strain,
             flap_points,
-            flap_hinge_y: -(hinge_c - a) * b,
+            flap_hinge_y: flap_hinge_y(cfg),
             y_cg: cfg.rotor.cg_offset * c,
-            aero: SectionAero {
-                rho: cfg.air_density(),
-                b,
-                lift_slope: cfg.rotor.lift_slope,
-                cd0: cfg.rotor.cd0,
-                cf: f.correction,
-                t: TFunctions::new(hinge_c, a),
-            },
-            b,
-            a,
+            aero: section_aero(cfg),
+            b: 0.5 * c,
+            a: cfg.elastic_axis(),
         })
     }
 

@@ -8,7 +8,8 @@
 //! - [`beam_modes`]: the exact non-rotating cantilever functions and the uniform
 //!   rotating beam by Rayleigh-Ritz;
 //! - [`fem`]: beam finite elements of the blade (section 3.1);
-//! - [`shape`]: the element shape functions both discretisations share.
+//! - [`shape`]: the element shape functions both discretisations share;
+//! - `stations`: the spanwise stations and flap geometry both blade models build.
 
 pub mod beam_modes;
 pub mod blade;
@@ -17,3 +18,4 @@ pub mod fem;
 pub mod rigid;
 pub mod sections;
 pub mod shape;
+mod stations;
