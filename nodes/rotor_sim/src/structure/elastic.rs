@@ -21,11 +21,16 @@
 //!   stiffness in the pitched principal axes, which couples flap and lag through the
 //!   collective and bending with torsion through phi (Hodges-Dowell's (EI_z - EI_y)
 //!   terms), plus T k_A^2 (theta_tw' + phi')^2 when `tension_torsion` is on;
-//! - loads: the same quasisteady section aerodynamics as the rigid blade on every
-//!   slice, the trailing-edge flap as lumped masses on the flap slices (its inertial
-//!   hinge moment enters eq. 20), and root loads by force summation.
+//! - loads: the same section aerodynamics as the rigid blade on every slice
+//!   (quasisteady, section 3.2, or the RFA state space, section 4.2 eq. 10), the
+//!   trailing-edge flap as lumped masses on the flap slices (its inertial hinge moment
+//!   enters eq. 20), and root loads by force summation.
 //!
 //! State: x = [q (n), q_dot (n)], q the modal amplitudes (unit tip value per mode).
+//!
+//! This file builds the blade (the basis, the slices with their foreshortening
+//! matrices, the strain-energy points, the modal damping); `derivatives` evaluates
+//! the equations at one instant, step by step.
 
 use crate::aero::quasisteady::SectionAero;
 use crate::config::RotorConfig;

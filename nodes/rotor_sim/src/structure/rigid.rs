@@ -21,6 +21,13 @@
 //! all aerodynamic and d'Alembert inertial loads projected on the three joint axes
 //! balance the springs. The apparent mass of the air enters the mass matrix, so the
 //! noncirculatory terms need no lagged accelerations.
+//!
+//! One evaluation (`RigidBlade::derivatives`), in steps: the body's kinematics
+//! (`Step::new`); the d'Alembert loads of the blade body (`Step::blade_body`) and of
+//! the flap body (`Step::add_flap_body`); station by station the relative air
+//! (`Step::station_air`) and its loads, quasisteady (section 3.2) or RFA (section 4.2,
+//! eq. 10); the joint accelerations (`Step::joint_accelerations`); then the root loads
+//! and the hinge moment of eq. 20 (`Step::write_outputs`).
 
 use crate::aero::quasisteady::{SectionAero, SectionMotion};
 use crate::aero::rfa::{AeroCtx, RfaLoads};
