@@ -1,4 +1,5 @@
-//! The flap schedule: delta(psi_b) from harmonics, blended at a change.
+//! The flap schedule: delta(psi_b) from harmonics, blended at a change, and the
+//! rotor's flap input that takes a command at a revolution boundary.
 
 /// Flap harmonics: delta(psi) = sum_j c_j cos(n_j psi) + s_j sin(n_j psi), rad.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -60,6 +61,50 @@ impl FlapSchedule {
             o[1] + g * dd[1] + gd * dd[0],
             o[2] + g * dd[2] + 2.0 * gd * dd[1] + gdd * dd[0],
         ]
+    }
+}
+
+/// The rotor's flap input: the schedule flown in this revolution and a command waiting
+/// for the next revolution boundary (the lockstep protocol: a command takes effect at
+/// a boundary, never within a revolution).
+#[derive(Clone, Debug, Default)]
+pub struct FlapInput {
+    /// The schedule in force.
+    pub schedule: FlapSchedule,
+    /// Harmonics commanded for the next revolution, when they differ from the schedule's.
+    pending: Option<FlapHarmonics>,
+}
+
+impl FlapInput {
+    /// The harmonics in force at the end of the last revolution, or commanded next.
+    pub fn current(&self) -> &FlapHarmonics {
+        self.pending.as_ref().unwrap_or(&self.schedule.new)
+    }
+
+    /// Command harmonics for the next revolution.
+    pub fn command(&mut self, h: FlapHarmonics) {
+        if h != self.schedule.new {
+            self.pending = Some(h);
+        } else {
+            self.pending = None;
+        }
+    }
+
+    /// At the boundary at time `t0`: a pending command becomes the schedule, blended in
+    /// over `blend` rad; whether it did.
+    pub fn start_revolution(&mut self, t0: f64, blend: f64) -> bool {
+        match self.pending.take() {
+            Some(h) => {
+                self.schedule = FlapSchedule {
+                    old: std::mem::take(&mut self.schedule.new),
+                    new: h,
+                    t0,
+                    blend,
+                };
+                true
+            }
+            None => false,
+        }
     }
 }
 
