@@ -8,7 +8,7 @@
 use rotor_sim::config::{AeroModel, BladeModel, RotorConfig};
 use rotor_sim::rotor::Rotor;
 use rotor_sim::structure::blade::Blade;
-use rotor_sim::structure::blade::BladeOutput;
+use rotor_sim::structure::io::BladeOutput;
 use std::time::Instant;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -54,7 +54,7 @@ fn main() {
         let b = Blade::new(r.config(), 0).expect("blade");
         let x = vec![0.01; b.states()];
         let mut dx = vec![0.0; b.states()];
-        let u = rotor_sim::structure::blade::BladeInput {
+        let u = rotor_sim::structure::io::BladeInput {
             psi: 0.3,
             theta: [0.15, 0.01, 0.0],
             delta: [0.01, 0.0, 0.0],

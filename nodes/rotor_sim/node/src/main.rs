@@ -10,7 +10,7 @@ use acf_ros::ros2_client::{Publisher, Subscription};
 use acf_ros::topics::{CLOCK, FLAP_COMMAND, HUB_WRENCH, REVOLUTION, STATE, TF, TRIM};
 use acf_ros::{NodeHandle, NodeSetup};
 use rotor_sim_node::messages::live_view;
-use rotor_sim_node::params::RunSettings;
+use rotor_sim_node::params::{RunSettings, LOCKSTEP_TIMEOUT};
 use rotor_sim_node::task::{Level, Revolution, RotorPort, RotorTask};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
@@ -122,7 +122,7 @@ impl RotorPort for DdsPort<'_> {
 
     fn timeout_s(&mut self, mut current: f64) -> f64 {
         while let Ok(c) = self.h.changes.try_recv() {
-            if c.name == "lockstep.timeout_s" {
+            if c.name == LOCKSTEP_TIMEOUT {
                 if let acf_common::ParamValue::Double(v) = c.value {
                     current = v;
                 }
@@ -139,7 +139,7 @@ fn serve(
     run: RunSettings,
 ) -> Result<(), Fail> {
     let f1 = |e: String| (1u8, e);
-    let mut h = NodeHandle::new(setup, &["lockstep.timeout_s"]).map_err(f1)?;
+    let mut h = NodeHandle::new(setup, &[LOCKSTEP_TIMEOUT]).map_err(f1)?;
     let t_rev = setup.topic(&REVOLUTION);
     let t_cmd = setup.topic(&FLAP_COMMAND);
     let rev = h

@@ -92,6 +92,9 @@ const FLAP_COS: &str = "flap.cos_deg";
 const WAKE_STEP: &str = "inflow.wake.step_deg";
 const SOLVER_METHOD: &str = "solver.method";
 
+/// The lockstep timeout, s: the one parameter rotor_sim takes live.
+pub const LOCKSTEP_TIMEOUT: &str = "lockstep.timeout_s";
+
 /// Parameters that become model quantities only together with others (see `finish`).
 #[derive(Clone, Debug)]
 struct Raw {
@@ -258,7 +261,7 @@ fn table() -> Table<Target> {
     t.map("measurement.seed", |c| c.cfg.sensors.seed as i64, |c, v: i64| c.cfg.sensors.seed = v.max(0) as u64, "seed of the measurement noise (with the revolution number it fixes every sample)").int_range(0, i64::MAX);
     t.map("run.max_revolutions", |c| c.run.max_revolutions as i64, |c, v: i64| c.run.max_revolutions = v.max(1) as u64, "stop after this many revolutions").int_range(1, 100_000);
     t.flag("lockstep.enabled", |c| &mut c.run.lockstep, "wait for a FlapCommand before every revolution (false: open loop, flap.* schedule)");
-    t.double("lockstep.timeout_s", |c| &mut c.run.lockstep_timeout_s, "seconds to wait for a FlapCommand before stopping the run").range(0.1, 86_400.0);
+    t.double(LOCKSTEP_TIMEOUT, |c| &mut c.run.lockstep_timeout_s, "seconds to wait for a FlapCommand before stopping the run").range(0.1, 86_400.0);
     t.flag("lockstep.stop_on_hold", |c| &mut c.run.stop_on_hold, "stop after the controller answers with mode hold");
     t.flag("live.publish_state", |c| &mut c.run.publish_state, "publish rotor/state, rotor/hub_wrench and /clock per step");
     t.map("live.decimation", |c| c.run.state_decimation as i64, |c, v: i64| c.run.state_decimation = v.max(1) as usize, "publish the live view every this many steps").int_range(1, 3600);

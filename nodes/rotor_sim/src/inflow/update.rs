@@ -6,7 +6,7 @@
 use crate::config::InflowModel;
 use crate::inflow::free_wake::{BladeSample, FreeWake};
 use crate::inflow::momentum::{drees, glauert, InflowState};
-use crate::structure::blade::Induced;
+use crate::structure::io::Induced;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 

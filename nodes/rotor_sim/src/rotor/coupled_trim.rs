@@ -6,7 +6,7 @@ use super::result::{add_hub, HbTrim, SimError};
 use super::Rotor;
 use crate::config::SolverMethod;
 use crate::solver::collocation::{self as hb, HbError, Lu};
-use crate::structure::blade::BladeOutput;
+use crate::structure::io::BladeOutput;
 use crate::trim::propulsive::TrimVars;
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;

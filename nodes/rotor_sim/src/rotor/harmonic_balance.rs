@@ -8,7 +8,7 @@ use super::Rotor;
 use crate::inflow::free_wake::BladeSample;
 use crate::solver::collocation::{self as hb};
 use crate::solver::harmonic_balance::Collocated;
-use crate::structure::blade::BladeOutput;
+use crate::structure::io::BladeOutput;
 use nalgebra::Vector3;
 
 /// Harmonic balance tolerance on the largest collocation residual, state units per

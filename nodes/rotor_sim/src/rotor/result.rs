@@ -3,7 +3,7 @@
 
 use crate::inflow::momentum::InflowState;
 use crate::solver::collocation::HbError;
-use crate::structure::blade::BladeOutput;
+use crate::structure::io::BladeOutput;
 use crate::trim::propulsive::TrimVars;
 use nalgebra::Vector3;
 

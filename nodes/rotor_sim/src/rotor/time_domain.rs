@@ -7,7 +7,7 @@ use super::Rotor;
 use crate::aero::rfa::AeroBase;
 use crate::inflow::free_wake::BladeSample;
 use crate::solver::time_domain::max_abs_diff;
-use crate::structure::blade::BladeOutput;
+use crate::structure::io::BladeOutput;
 use nalgebra::Vector3;
 
 /// What a time-domain revolution leaves for the boundary: each blade's next start

@@ -358,7 +358,7 @@ impl ElasticBlade {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::structure::blade::{BladeInput, BladeOutput};
+    use crate::structure::io::{BladeInput, BladeOutput};
     use nalgebra::{DMatrix, Vector3};
 
     /// A hovering-rotor input with no air: free vibration about the undeformed blade.

@@ -1,6 +1,7 @@
 //! The blade structure.
 //!
-//! - [`blade`]: the interface the rotor integrates (inputs, outputs, the `Blade` enum);
+//! - [`io`]: what a blade takes and gives at an instant (inputs u, outputs y);
+//! - [`blade`]: the blade model behind one interface, the `Blade` enum;
 //! - [`rigid`]: the rigid blade on spring-restrained hinges, matched to the elastic one;
 //! - [`elastic`]: the elastic hingeless blade in moderate deflections on rotating modes
 //!   (paper sections 4.1 and 4.3);
@@ -15,6 +16,7 @@ pub mod beam_modes;
 pub mod blade;
 pub mod elastic;
 pub mod fem;
+pub mod io;
 pub mod rigid;
 pub mod sections;
 pub mod shape;

@@ -35,7 +35,7 @@ use crate::config::{RotorConfig, RotorData};
 use crate::structure::beam_modes::{
     first_moment_per_tip, rotating_bending_modes, torsion_frequency,
 };
-use crate::structure::blade::{BladeInput, BladeOutput};
+use crate::structure::io::{BladeInput, BladeOutput};
 use crate::structure::stations::{
     flap_hinge_y, flap_masses, flap_span, section_aero, span_stations,
 };
@@ -789,7 +789,7 @@ impl RigidBlade {
 
 #[cfg(test)]
 mod tests {
-    use crate::structure::blade::Induced;
+    use crate::structure::io::Induced;
 
     /// The wake inflow is linear in time between wake azimuths and in radius between
     /// collocation points; while an update is blended in, the old field takes 1 - s.

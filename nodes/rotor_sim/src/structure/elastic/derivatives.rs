@@ -18,7 +18,7 @@
 use super::{ElasticBlade, Slice};
 use crate::aero::quasisteady::{SectionLoads, SectionMotion};
 use crate::aero::rfa::{AeroCtx, RfaLoads};
-use crate::structure::blade::{BladeInput, BladeOutput};
+use crate::structure::io::{BladeInput, BladeOutput};
 use crate::structure::rigid::{rot_flap, rot_lag, rot_x};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
