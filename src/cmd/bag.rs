@@ -1,0 +1,116 @@
+//! `acf bag info|play|record`: bags inspected, replayed onto their topics, recorded.
+
+use clap::Subcommand;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// The `acf bag` subcommands.
+#[derive(Subcommand)]
+pub enum BagCmd {
+    /// Topics, types, counts and duration, like `ros2 bag info`.
+    Info { bag: PathBuf },
+    /// Republish a bag onto its topics with the recorded (sim) timing.
+    Play {
+        bag: PathBuf,
+        /// Times real time; 0 for as fast as possible.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        /// Only these topics (absolute names, e.g. /rotor/revolution).
+        #[arg(long, num_args = 1..)]
+        topics: Vec<String>,
+        /// Wait for this many subscribers on each played reliable topic first.
+        #[arg(long, default_value_t = 1)]
+        wait_subscribers: usize,
+    },
+    /// Record the loop's topics into a new bag until they go quiet.
+    Record {
+        dir: PathBuf,
+        /// Stop this many seconds after the last message.
+        #[arg(long, default_value_t = 3.0)]
+        idle: f64,
+        /// Stop after this many seconds in all.
+        #[arg(long, default_value_t = 3600.0)]
+        max: f64,
+    },
+}
+
+/// Run one `acf bag` subcommand.
+pub fn run(cmd: BagCmd) -> ExitCode {
+    match cmd {
+        BagCmd::Info { bag } => info(&bag),
+        BagCmd::Play {
+            bag,
+            rate,
+            topics,
+            wait_subscribers,
+        } => play(&bag, rate, &topics, wait_subscribers),
+        BagCmd::Record { dir, idle, max } => record(&dir, idle, max),
+    }
+}
+
+/// The bag's files, size, sim-time span and topics, in `ros2 bag info`'s layout.
+fn info(bag: &Path) -> ExitCode {
+    match acf_bag::info(bag) {
+        Ok(i) => {
+            println!(
+                "Files:            {}",
+                i.files
+                    .iter()
+                    .map(|(p, _)| p.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            println!(
+                "Bag size:         {:.1} MiB",
+                i.files.iter().map(|f| f.1).sum::<u64>() as f64 / 1048576.0
+            );
+            println!("Storage id:       mcap");
+            println!(
+                "Duration:         {:.6} s (sim time)",
+                (i.end_ns.saturating_sub(i.start_ns)) as f64 * 1e-9
+            );
+            println!("Start:            {:.6} s", i.start_ns as f64 * 1e-9);
+            println!("End:              {:.6} s", i.end_ns as f64 * 1e-9);
+            println!("Messages:         {}", i.messages);
+            println!("Topic information:");
+            for (t, ty, n, _, _) in &i.topics {
+                println!(
+                    "  Topic: {t:<22} | Type: {ty:<32} | Count: {n:<6} | Serialization Format: cdr"
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("acf bag info: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Republish the bag; the count of messages played.
+fn play(bag: &Path, rate: f64, topics: &[String], wait_subscribers: usize) -> ExitCode {
+    match acf::play::play(bag, rate, topics, wait_subscribers) {
+        Ok(n) => {
+            println!("acf bag play: {n} messages from {}", bag.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("acf bag play: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Record until the topics go quiet; the count of messages recorded.
+fn record(dir: &Path, idle: f64, max: f64) -> ExitCode {
+    match acf::play::record(dir, idle, max) {
+        Ok(n) => {
+            println!("acf bag record: {n} messages into {}", dir.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("acf bag record: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
