@@ -56,13 +56,83 @@ pub fn git_commit() -> String {
 /// Build summary.json. `wall_time_s` is the only field that differs between two runs
 /// of the same case (and `git_commit` between commits).
 pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &str) -> Value {
-    let w_z = case.controller.w_z;
     let nb = case.rotor.rotor.blades;
     let revolutions = rec.revolutions;
-    let history_records = rec.history();
-    let sqrt_j = |z: &[f64]| (w_z * z.iter().map(|x| x * x).sum::<f64>()).sqrt();
     let (base, ctrl) = (rec.baseline_z(), rec.controlled_z());
-    let hub = match (&base, &ctrl) {
+    let (cos_deg, sin_deg) = flap_harmonics_deg(rec);
+    let (peak_deg, power, power_si) = flap_power(case, rec);
+    let matching = rigid_blade_json(case);
+    let blade_model = match case.rotor.blade_model {
+        rotor_sim::config::BladeModel::Rigid => "rigid",
+        rotor_sim::config::BladeModel::Elastic => "elastic",
+    };
+    json!({
+        "case": case.name,
+        "params_file": case.params_file.display().to_string(),
+        "git_commit": git,
+        "resolved_parameters": resolved_json(case),
+        "models": models_json(case, blade_model),
+        "advance_ratio": case.rotor.flight.advance_ratio,
+        "revolutions": revolutions,
+        "wall_time_s": wall_time_s,
+        "sim_time_s": revolutions as f64 * 2.0 * std::f64::consts::PI / case.scaling.omega_rad_s,
+        "deterministic": true,
+        "trim": trim_json(rec),
+        "hub_loads_nbrev": hub_loads_json(base.as_deref(), ctrl.as_deref()),
+        "hub_loads_nbrev_si": {"baseline": si_amplitudes(case, base.as_deref()),
+                               "controlled": si_amplitudes(case, ctrl.as_deref())},
+        "vibration": vibration_json(case.controller.w_z, base.as_deref(), ctrl.as_deref()),
+        "flap": {"harmonics": case.controller.harmonics.clone(), "cos_deg": cos_deg, "sin_deg": sin_deg, "peak_deg": peak_deg,
+                 "saturated": rec.last_status().map(|s| s.saturated).unwrap_or(false)},
+        "flap_power": power,
+        "flap_power_si": power_si,
+        "controller": {"steps": rec.steps(), "converged": rec.converged()},
+        "blades": nb,
+        "rigid_blade": if blade_model == "rigid" { matching } else { None },
+        "elastic_blade": elastic_blade_json(case),
+        "scaling": {"force_n": case.scaling.force(), "moment_nm": case.scaling.moment(),
+                    "power_w": case.scaling.power(), "tip_mach": case.scaling.tip_mach(),
+                    "blade_mass_per_length_kg_m": case.scaling.mass_per_length_kg_m},
+        "status": rec.error.clone().unwrap_or_else(|| "ok".into()),
+        "history": history_json(rec),
+    })
+}
+
+/// The blade, aero, inflow and solver models flown, by their parameter names.
+fn models_json(case: &Case, blade_model: &str) -> Value {
+    let aero_model = match case.rotor.aero_model {
+        rotor_sim::config::AeroModel::Quasisteady => "quasisteady",
+        rotor_sim::config::AeroModel::Rfa => "rfa",
+    };
+    let inflow = match case.rotor.inflow_model {
+        rotor_sim::config::InflowModel::Uniform => "uniform",
+        rotor_sim::config::InflowModel::Linear => "linear",
+        rotor_sim::config::InflowModel::FreeWake => "free_wake",
+    };
+    json!({"blade": blade_model, "aero": aero_model, "inflow": inflow,
+    "solver": match case.rotor.solver.method {
+        rotor_sim::config::SolverMethod::TimeDomain => "time_domain_rk4_periodic_shooting",
+        rotor_sim::config::SolverMethod::HarmonicBalance => "harmonic_balance",
+    }})
+}
+
+/// The last trim: the eq. 4 controls in deg, convergence and residuals.
+fn trim_json(rec: &MessageRecord) -> Value {
+    match &rec.last_trim {
+        Some(t) => json!({
+            "alpha_r_deg": t.alpha_r.to_degrees(), "theta_0_deg": t.theta_0.to_degrees(),
+            "theta_1c_deg": t.theta_1c.to_degrees(), "theta_1s_deg": t.theta_1s.to_degrees(),
+            "theta_tr_deg": t.theta_tr.to_degrees(), "phi_r_deg": t.phi_r.to_degrees(),
+            "converged": t.converged,
+            "residual": t.residuals.iter().fold(0.0f64, |m, x| m.max(x.abs())),
+            "residuals": t.residuals, "iterations": t.iteration}),
+        None => Value::Null,
+    }
+}
+
+/// Nb/rev hub-load amplitudes, baseline and controlled, and their reduction, %.
+fn hub_loads_json(base: Option<&[f64]>, ctrl: Option<&[f64]>) -> Value {
+    match (base, ctrl) {
         (Some(b), Some(c)) => {
             let (ab, ac) = (amplitudes(b), amplitudes(c));
             let mut red = [0.0; 6];
@@ -72,14 +142,42 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
             json!({"baseline": loads_json(&ab), "controlled": loads_json(&ac), "reduction_pct": loads_json(&red)})
         }
         _ => Value::Null,
-    };
-    let vib = match (&base, &ctrl) {
+    }
+}
+
+/// The vibration index sqrt(J_z) = sqrt(w_z z'z), baseline and controlled.
+fn vibration_json(w_z: f64, base: Option<&[f64]>, ctrl: Option<&[f64]>) -> Value {
+    let sqrt_j = |z: &[f64]| (w_z * z.iter().map(|x| x * x).sum::<f64>()).sqrt();
+    match (base, ctrl) {
         (Some(b), Some(c)) => json!({
             "baseline_sqrt_jz": sqrt_j(b), "controlled_sqrt_jz": sqrt_j(c),
             "reduction_pct": reduction(sqrt_j(b), sqrt_j(c))}),
         _ => Value::Null,
-    };
-    let harmonics = case.controller.harmonics.clone();
+    }
+}
+
+/// Nb/rev hub-load amplitudes in N and N m.
+fn si_amplitudes(case: &Case, z: Option<&[f64]>) -> Option<Value> {
+    z.map(|z| {
+        let a = amplitudes(z);
+        let mut m = Map::new();
+        for (i, k) in LOADS.iter().enumerate() {
+            let s = if i < 3 {
+                case.scaling.force()
+            } else {
+                case.scaling.moment()
+            };
+            m.insert(
+                format!("{k}_{}", if i < 3 { "n" } else { "nm" }),
+                json!(a[i] * s),
+            );
+        }
+        Value::Object(m)
+    })
+}
+
+/// The controller's flap harmonics, (cos, sin) in deg.
+fn flap_harmonics_deg(rec: &MessageRecord) -> (Vec<f64>, Vec<f64>) {
     let u = rec.u();
     let cos_deg: Vec<f64> = u.iter().step_by(2).map(|x| x.to_degrees()).collect();
     let sin_deg: Vec<f64> = u
@@ -88,7 +186,13 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
         .step_by(2)
         .map(|x| x.to_degrees())
         .collect();
-    let (peak_deg, power, power_si) = match &rec.last_samples {
+    (cos_deg, sin_deg)
+}
+
+/// Over the last revolution: the peak flap angle (deg) and blade 1's flap power,
+/// nondimensional and in W.
+fn flap_power(case: &Case, rec: &MessageRecord) -> (f64, Value, Value) {
+    match &rec.last_samples {
         Some(l) => {
             let peak = l
                 .flap_angle
@@ -104,46 +208,30 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
             )
         }
         None => (0.0, Value::Null, Value::Null),
-    };
-    let trim = match &rec.last_trim {
-        Some(t) => json!({
-            "alpha_r_deg": t.alpha_r.to_degrees(), "theta_0_deg": t.theta_0.to_degrees(),
-            "theta_1c_deg": t.theta_1c.to_degrees(), "theta_1s_deg": t.theta_1s.to_degrees(),
-            "theta_tr_deg": t.theta_tr.to_degrees(), "phi_r_deg": t.phi_r.to_degrees(),
-            "converged": t.converged,
-            "residual": t.residuals.iter().fold(0.0f64, |m, x| m.max(x.abs())),
-            "residuals": t.residuals, "iterations": t.iteration}),
-        None => Value::Null,
-    };
-    let si_amps = |z: &Option<Vec<f64>>| {
-        z.as_ref().map(|z| {
-            let a = amplitudes(z);
-            let mut m = Map::new();
-            for (i, k) in LOADS.iter().enumerate() {
-                let s = if i < 3 {
-                    case.scaling.force()
-                } else {
-                    case.scaling.moment()
-                };
-                m.insert(
-                    format!("{k}_{}", if i < 3 { "n" } else { "nm" }),
-                    json!(a[i] * s),
-                );
-            }
-            Value::Object(m)
-        })
-    };
-    let history: Vec<Value> = history_records
+    }
+}
+
+/// The per-revolution history: phase, step, sqrt(J_z) and residuals.
+fn history_json(rec: &MessageRecord) -> Vec<Value> {
+    rec.history()
         .iter()
         .map(|h| json!({"revolution": h.revolution, "phase": h.phase, "step": h.step, "sqrt_jz": h.sqrt_jz,
                         "periodicity": h.periodicity, "trim_residual": h.trim_residual}))
-        .collect();
-    let matching = rotor_sim::structure::rigid::RigidBlade::new(&case.rotor).ok().map(|b| b.matching).map(|m| {
+        .collect()
+}
+
+/// The rigid blade's matching to the elastic one: frequencies, hinge offset, springs.
+fn rigid_blade_json(case: &Case) -> Option<Value> {
+    rotor_sim::structure::rigid::RigidBlade::new(&case.rotor).ok().map(|b| b.matching).map(|m| {
         json!({"flap_frequency_per_rev": m.flap_frequency, "lag_frequency_per_rev": m.lag_frequency,
                "torsion_frequency_per_rev": m.torsion_frequency, "hinge_offset": m.hinge_offset,
                "flap_mode_first_moment": m.flap_first_moment, "springs": m.springs})
-    });
-    let elastic = (0..nb)
+    })
+}
+
+/// Each elastic blade's stiffnesses and rotating modes (None for rigid blades).
+fn elastic_blade_json(case: &Case) -> Option<Value> {
+    (0..case.rotor.rotor.blades)
         .map(|b| rotor_sim::structure::elastic::ElasticBlade::new(&case.rotor, b))
         .collect::<Result<Vec<_>, _>>()
         .ok()
@@ -159,53 +247,7 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
                        "modes": e.modes.iter().map(|m| json!({"kind": format!("{:?}", m.family).to_lowercase(),
                                                               "frequency_per_rev": m.frequency})).collect::<Vec<_>>()})
             }).collect::<Vec<_>>())
-        });
-    let aero_model = match case.rotor.aero_model {
-        rotor_sim::config::AeroModel::Quasisteady => "quasisteady",
-        rotor_sim::config::AeroModel::Rfa => "rfa",
-    };
-    let blade_model = match case.rotor.blade_model {
-        rotor_sim::config::BladeModel::Rigid => "rigid",
-        rotor_sim::config::BladeModel::Elastic => "elastic",
-    };
-    let inflow = match case.rotor.inflow_model {
-        rotor_sim::config::InflowModel::Uniform => "uniform",
-        rotor_sim::config::InflowModel::Linear => "linear",
-        rotor_sim::config::InflowModel::FreeWake => "free_wake",
-    };
-    json!({
-        "case": case.name,
-        "params_file": case.params_file.display().to_string(),
-        "git_commit": git,
-        "resolved_parameters": resolved_json(case),
-        "models": {"blade": blade_model, "aero": aero_model, "inflow": inflow,
-                   "solver": match case.rotor.solver.method {
-                       rotor_sim::config::SolverMethod::TimeDomain => "time_domain_rk4_periodic_shooting",
-                       rotor_sim::config::SolverMethod::HarmonicBalance => "harmonic_balance",
-                   }},
-        "advance_ratio": case.rotor.flight.advance_ratio,
-        "revolutions": revolutions,
-        "wall_time_s": wall_time_s,
-        "sim_time_s": revolutions as f64 * 2.0 * std::f64::consts::PI / case.scaling.omega_rad_s,
-        "deterministic": true,
-        "trim": trim,
-        "hub_loads_nbrev": hub,
-        "hub_loads_nbrev_si": {"baseline": si_amps(&base), "controlled": si_amps(&ctrl)},
-        "vibration": vib,
-        "flap": {"harmonics": harmonics, "cos_deg": cos_deg, "sin_deg": sin_deg, "peak_deg": peak_deg,
-                 "saturated": rec.last_status().map(|s| s.saturated).unwrap_or(false)},
-        "flap_power": power,
-        "flap_power_si": power_si,
-        "controller": {"steps": rec.steps(), "converged": rec.converged()},
-        "blades": nb,
-        "rigid_blade": if blade_model == "rigid" { matching } else { None },
-        "elastic_blade": elastic,
-        "scaling": {"force_n": case.scaling.force(), "moment_nm": case.scaling.moment(),
-                    "power_w": case.scaling.power(), "tip_mach": case.scaling.tip_mach(),
-                    "blade_mass_per_length_kg_m": case.scaling.mass_per_length_kg_m},
-        "status": rec.error.clone().unwrap_or_else(|| "ok".into()),
-        "history": history,
-    })
+        })
 }
 
 /// The human-readable table of a summary.
