@@ -5,7 +5,7 @@
 
 use crate::case::Case;
 use crate::plots::{line_plot, Series};
-use rotor_sim::aero::possio::{airloads, LOADS, MOTIONS};
+use rotor_sim::aero::possio::{airloads, C64, LOADS, MOTIONS};
 use rotor_sim::aero::rfa::{fit, fitted_range, Rfa, Table};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -47,6 +47,22 @@ pub fn case_fit(case: &Case) -> Result<(Rfa, Table, Range), String> {
     Ok((rfa, table, Box::new(limit)))
 }
 
+/// Cl, Cm and Ch per unit of each of the four generalized motions, at one k.
+type Airloads = [[C64; 4]; 3];
+
+/// The exact (doublet-lattice) and fitted responses to one motion over a Mach number's
+/// fitted range of reduced frequency.
+struct Response {
+    /// Reduced frequencies, 0 to the fitted range.
+    ks: Vec<f64>,
+    /// Doublet-lattice airloads at each k.
+    exact: Vec<Airloads>,
+    /// RFA airloads at each k.
+    fitted: Vec<Airloads>,
+    /// Largest |exact - fitted| relative to the element's largest |exact|.
+    worst: f64,
+}
+
 /// The table, the JSON and the plot files for Mach number `mach` and motion `motion`.
 pub fn run(
     case: &Case,
@@ -62,6 +78,53 @@ pub fn run(
         return Err(format!("--mach {mach}: must be in [0, 0.9)"));
     }
     let (rfa, table, limit) = case_fit(case)?;
+    let errs = rfa.error_per_mach();
+    let mut text = fit_text(case, &rfa, &table, &errs);
+    let k_top = limit(mach);
+    let r = response(case, &rfa, mach, m_idx, k_top)?;
+    text.push_str(&format!(
+        "response to {} at M = {mach:.3} (k 0 to {k_top:.3}): largest fit error {:.3}%{}\n",
+        MOTIONS[m_idx],
+        100.0 * r.worst,
+        if table.machs.iter().any(|m| (m - mach).abs() < 1e-12) {
+            ""
+        } else {
+            " (Mach interpolated between fitted ones)"
+        }
+    ));
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let files = plot_response(out, &r, mach, m_idx)?;
+    let cplx = |v: &Vec<Airloads>| -> serde_json::Value {
+        json!(LOADS
+            .iter()
+            .enumerate()
+            .map(|(l, n)| (
+                n.to_string(),
+                json!(v
+                    .iter()
+                    .map(|q| [q[l][m_idx].re, q[l][m_idx].im])
+                    .collect::<Vec<_>>())
+            ))
+            .collect::<serde_json::Map<_, _>>())
+    };
+    let value = json!({
+        "lags": rfa.poles.len(),
+        "poles": rfa.poles,
+        "machs": table.machs,
+        "fitted_range_k": table.ks.iter().map(|k| k.last().copied().unwrap_or(0.0)).collect::<Vec<_>>(),
+        "max_error_pct": errs.iter().map(|e| 100.0 * e).collect::<Vec<_>>(),
+        "element_error_pct": rfa.errors.iter().map(|e| e.iter().map(|r| r.iter().map(|v| 100.0 * v).collect::<Vec<_>>()).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "loads": LOADS,
+        "motions": MOTIONS,
+        "response": {"mach": mach, "motion": MOTIONS[m_idx], "k": r.ks, "exact": cplx(&r.exact), "rfa": cplx(&r.fitted),
+                     "max_error_pct": 100.0 * r.worst},
+    });
+    Ok((text, value, files))
+}
+
+/// The fit's lines of the table: poles, airfoil, and the fitted range and error per
+/// Mach number.
+fn fit_text(case: &Case, rfa: &Rfa, table: &Table, errs: &[f64]) -> String {
     let cfg = &case.rotor;
     let mut text = format!(
         "RFA (Roger, eq. 8): {} lag terms, poles gamma_n = {} (per semichord)\n\
@@ -79,16 +142,25 @@ pub fn run(
         case.scaling.tip_mach(),
         0.5 * cfg.rotor.chord
     );
-    let errs = rfa.error_per_mach();
-    for ((m, ks), e) in table.machs.iter().zip(&table.ks).zip(&errs) {
+    for ((m, ks), e) in table.machs.iter().zip(&table.ks).zip(errs) {
         text.push_str(&format!(
             "{m:<6.2} {:<20.3} {:.3}%\n",
             ks.last().copied().unwrap_or(0.0),
             100.0 * e
         ));
     }
-    // Exact and fitted responses at the asked Mach number over its fitted range.
-    let k_top = limit(mach);
+    text
+}
+
+/// Exact and fitted responses to motion `m_idx` at Mach `mach`, k from 0 to `k_top`.
+fn response(
+    case: &Case,
+    rfa: &Rfa,
+    mach: f64,
+    m_idx: usize,
+    k_top: f64,
+) -> Result<Response, String> {
+    let cfg = &case.rotor;
     let ks: Vec<f64> = (0..=40).map(|i| k_top * i as f64 / 40.0).collect();
     let panels = cfg.rfa.panels;
     let (hinge, axis) = (cfg.flap_hinge(), cfg.elastic_axis());
@@ -108,21 +180,25 @@ pub fn run(
             worst = worst.max((e[l][m_idx] - f[l][m_idx]).norm() / scale);
         }
     }
-    text.push_str(&format!(
-        "response to {} at M = {mach:.3} (k 0 to {k_top:.3}): largest fit error {:.3}%{}\n",
-        MOTIONS[m_idx],
-        100.0 * worst,
-        if table.machs.iter().any(|m| (m - mach).abs() < 1e-12) {
-            ""
-        } else {
-            " (Mach interpolated between fitted ones)"
-        }
-    ));
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(Response {
+        ks,
+        exact,
+        fitted,
+        worst,
+    })
+}
+
+/// One plot per load (Cl, Cm, Ch): real and imaginary parts, exact and RFA, against k.
+fn plot_response(
+    out: &Path,
+    r: &Response,
+    mach: f64,
+    m_idx: usize,
+) -> Result<Vec<PathBuf>, String> {
     let mut files = Vec::new();
     for (l, name) in LOADS.iter().enumerate() {
-        let pick = |v: &Vec<[[rotor_sim::aero::possio::C64; 4]; 3]>, re: bool| -> Vec<(f64, f64)> {
-            ks.iter()
+        let pick = |v: &Vec<Airloads>, re: bool| -> Vec<(f64, f64)> {
+            r.ks.iter()
                 .zip(v)
                 .map(|(k, q)| (*k, if re { q[l][m_idx].re } else { q[l][m_idx].im }))
                 .collect()
@@ -130,19 +206,19 @@ pub fn run(
         let series = vec![
             Series {
                 label: format!("Re {name}, doublet lattice"),
-                points: pick(&exact, true),
+                points: pick(&r.exact, true),
             },
             Series {
                 label: format!("Re {name}, RFA"),
-                points: pick(&fitted, true),
+                points: pick(&r.fitted, true),
             },
             Series {
                 label: format!("Im {name}, doublet lattice"),
-                points: pick(&exact, false),
+                points: pick(&r.exact, false),
             },
             Series {
                 label: format!("Im {name}, RFA"),
-                points: pick(&fitted, false),
+                points: pick(&r.fitted, false),
             },
         ];
         let (f, errors) = line_plot(
@@ -166,30 +242,5 @@ pub fn run(
         }
         files.extend(f);
     }
-    let cplx = |v: &Vec<[[rotor_sim::aero::possio::C64; 4]; 3]>| -> serde_json::Value {
-        json!(LOADS
-            .iter()
-            .enumerate()
-            .map(|(l, n)| (
-                n.to_string(),
-                json!(v
-                    .iter()
-                    .map(|q| [q[l][m_idx].re, q[l][m_idx].im])
-                    .collect::<Vec<_>>())
-            ))
-            .collect::<serde_json::Map<_, _>>())
-    };
-    let value = json!({
-        "lags": rfa.poles.len(),
-        "poles": rfa.poles,
-        "machs": table.machs,
-        "fitted_range_k": table.ks.iter().map(|k| k.last().copied().unwrap_or(0.0)).collect::<Vec<_>>(),
-        "max_error_pct": errs.iter().map(|e| 100.0 * e).collect::<Vec<_>>(),
-        "element_error_pct": rfa.errors.iter().map(|e| e.iter().map(|r| r.iter().map(|v| 100.0 * v).collect::<Vec<_>>()).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        "loads": LOADS,
-        "motions": MOTIONS,
-        "response": {"mach": mach, "motion": MOTIONS[m_idx], "k": ks, "exact": cplx(&exact), "rfa": cplx(&fitted),
-                     "max_error_pct": 100.0 * worst},
-    });
-    Ok((text, value, files))
+    Ok(files)
 }
