@@ -150,24 +150,61 @@ pub fn write_report(
         .and_then(|s| s.weights.first().copied())
         .unwrap_or(1.0);
     let rec = record(&d, w_z);
-    let mut files = Vec::new();
     let mut problems = Vec::new();
     if !bad.is_empty() {
         problems.push(format!(
             "recomputed harmonics differ from the recorded ones in revolutions {bad:?}"
         ));
     }
+    let last = d.samples.values().next_back().cloned().unwrap_or_default();
+    let (files, plot_errors) = draw_figures(out, &d, &rec, &last);
+    problems.extend(plot_errors);
+
+    let mut md = String::new();
+    let _ = writeln!(md, "# acf-rotor report: {}\n", bag.display());
+    let _ = writeln!(
+        md,
+        "Revolutions recorded: {}. Harmonics recomputed from the recorded RevolutionSamples: {n} revolutions, {} identical bit for bit{}.\n",
+        d.samples.len(),
+        n - bad.len(),
+        if bad.is_empty() { "" } else { " (MISMATCH, see problems)" }
+    );
+    md_hub_loads(&mut md, &rec, w_z);
+    md_final_state(&mut md, &d, &last);
+    let _ = writeln!(md, "## Figures\n");
+    for f in files
+        .iter()
+        .filter(|f| f.extension().and_then(|e| e.to_str()) == Some("png"))
+    {
+        if let Some(name) = f.file_name().and_then(|n| n.to_str()) {
+            let _ = writeln!(md, "![{name}]({name})\n");
+        }
+    }
+    if !problems.is_empty() {
+        let _ = writeln!(md, "## Problems\n");
+        for p in &problems {
+            let _ = writeln!(md, "- {p}");
+        }
+    }
+    let path = out.join("report.md");
+    std::fs::write(&path, md).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok((path, files, problems))
+}
+
+/// The paper's figures from the bag (Figs. 6-15), the sqrt(J_z) and trim histories:
+/// the files written and the plot errors.
+fn draw_figures(
+    out: &Path,
+    d: &BagData,
+    rec: &MessageRecord,
+    last: &RevolutionSamples,
+) -> (Vec<PathBuf>, Vec<String>) {
+    let mut files = Vec::new();
+    let mut problems = Vec::new();
     let mut keep = |(f, e): (Vec<PathBuf>, Vec<String>)| {
         files.extend(f);
         problems.extend(e);
     };
-    let last = d.samples.values().next_back().cloned().unwrap_or_default();
-    let base_rev = d
-        .statuses
-        .iter()
-        .find(|(_, s)| s.phase == "baseline")
-        .map(|(k, _)| *k);
-    let base = base_rev.and_then(|k| d.samples.get(&k)).cloned();
     // Figs. 6-9: Nb/rev hub loads, baseline vs controlled.
     if let (Some(b), Some(c)) = (rec.baseline_z(), rec.controlled_z()) {
         keep(bar_plot(
@@ -192,7 +229,7 @@ pub fn write_report(
         &[Series {
             label: "blade 1".into(),
             points: over_azimuth(&blade0(
-                &last,
+                last,
                 &last.flap_angle,
                 180.0 / std::f64::consts::PI,
             )),
@@ -200,24 +237,13 @@ pub fn write_report(
         false,
     ));
     // Figs. 12-13: rotating root vertical shear, baseline vs controlled.
-    let mut shear = Vec::new();
-    if let Some(b) = &base {
-        shear.push(Series {
-            label: format!("baseline (rev {})", b.revolution),
-            points: over_azimuth(&blade0(b, &b.root_fz, 1.0 / b.force_scale)),
-        });
-    }
-    shear.push(Series {
-        label: format!("controlled (rev {})", last.revolution),
-        points: over_azimuth(&blade0(&last, &last.root_fz, 1.0 / last.force_scale)),
-    });
     keep(line_plot(
         out,
         "root_vertical_shear",
         "Rotating root vertical shear of blade 1 (cf. Figs. 12-13)",
         "azimuth of blade 1, deg",
         "F_z / (m Omega^2 R^2)",
-        &shear,
+        &root_shear_series(d, last),
         false,
     ));
     // Figs. 14-15: flap power over one revolution.
@@ -229,7 +255,7 @@ pub fn write_report(
         "P / (m Omega^3 R^3)",
         &[Series {
             label: "blade 1".into(),
-            points: over_azimuth(&blade0(&last, &last.flap_power, 1.0 / last.power_scale)),
+            points: over_azimuth(&blade0(last, &last.flap_power, 1.0 / last.power_scale)),
         }],
         false,
     ));
@@ -250,11 +276,47 @@ pub fn write_report(
         }],
         true,
     ));
-    // Trim history.
+    keep(line_plot(
+        out,
+        "trim_history",
+        "Trim history (eq. 4 unknowns)",
+        "revolution",
+        "angle, deg",
+        &trim_series(d),
+        false,
+    ));
+    (files, problems)
+}
+
+/// Blade 1's root vertical shear over the baseline revolution (if recorded) and the
+/// final one, nondimensional.
+fn root_shear_series(d: &BagData, last: &RevolutionSamples) -> Vec<Series> {
+    let base_rev = d
+        .statuses
+        .iter()
+        .find(|(_, s)| s.phase == "baseline")
+        .map(|(k, _)| *k);
+    let base = base_rev.and_then(|k| d.samples.get(&k)).cloned();
+    let mut shear = Vec::new();
+    if let Some(b) = &base {
+        shear.push(Series {
+            label: format!("baseline (rev {})", b.revolution),
+            points: over_azimuth(&blade0(b, &b.root_fz, 1.0 / b.force_scale)),
+        });
+    }
+    shear.push(Series {
+        label: format!("controlled (rev {})", last.revolution),
+        points: over_azimuth(&blade0(last, &last.root_fz, 1.0 / last.force_scale)),
+    });
+    shear
+}
+
+/// The eq. 4 trim unknowns per revolution, deg.
+fn trim_series(d: &BagData) -> Vec<Series> {
     let names = [
         "alpha_R", "theta_0", "theta_1c", "theta_1s", "theta_tr", "phi_R",
     ];
-    let trim_series: Vec<Series> = names
+    names
         .iter()
         .enumerate()
         .map(|(i, n)| Series {
@@ -270,27 +332,11 @@ pub fn write_report(
                 })
                 .collect(),
         })
-        .collect();
-    keep(line_plot(
-        out,
-        "trim_history",
-        "Trim history (eq. 4 unknowns)",
-        "revolution",
-        "angle, deg",
-        &trim_series,
-        false,
-    ));
+        .collect()
+}
 
-    // The markdown report.
-    let mut md = String::new();
-    let _ = writeln!(md, "# acf-rotor report: {}\n", bag.display());
-    let _ = writeln!(
-        md,
-        "Revolutions recorded: {}. Harmonics recomputed from the recorded RevolutionSamples: {n} revolutions, {} identical bit for bit{}.\n",
-        d.samples.len(),
-        n - bad.len(),
-        if bad.is_empty() { "" } else { " (MISMATCH, see problems)" }
-    );
+/// The report's table of Nb/rev hub loads and sqrt(J_z), baseline against controlled.
+fn md_hub_loads(md: &mut String, rec: &MessageRecord, w_z: f64) {
     if let (Some(b), Some(c)) = (rec.baseline_z(), rec.controlled_z()) {
         let (ab, ac) = (amplitudes(&b), amplitudes(&c));
         let _ = writeln!(md, "## Nb/rev hub loads (nondimensional)\n\n| load | baseline | controlled | reduction |\n|---|---|---|---|");
@@ -313,6 +359,10 @@ pub fn write_report(
             100.0 * (1.0 - sj(&c) / sj(&b))
         );
     }
+}
+
+/// The report's final state: flap harmonics and controller, flap power, trim.
+fn md_final_state(md: &mut String, d: &BagData, last: &RevolutionSamples) {
     if let Some(s) = d.statuses.values().next_back() {
         let _ = writeln!(
             md,
@@ -332,7 +382,7 @@ pub fn write_report(
             s.phase, s.step, s.converged, s.saturated
         );
     }
-    let p = blade0(&last, &last.flap_power, 1.0);
+    let p = blade0(last, &last.flap_power, 1.0);
     let (m, ma, pk) = power_stats(&p);
     let _ = writeln!(md, "Flap power, blade 1, final revolution: mean {m:.2} W, mean |P| {ma:.2} W, peak {pk:.2} W.\n");
     if let Some(t) = d.trims.values().next_back() {
@@ -348,22 +398,4 @@ pub fn write_report(
             t.converged
         );
     }
-    let _ = writeln!(md, "## Figures\n");
-    for f in files
-        .iter()
-        .filter(|f| f.extension().and_then(|e| e.to_str()) == Some("png"))
-    {
-        if let Some(name) = f.file_name().and_then(|n| n.to_str()) {
-            let _ = writeln!(md, "![{name}]({name})\n");
-        }
-    }
-    if !problems.is_empty() {
-        let _ = writeln!(md, "## Problems\n");
-        for p in &problems {
-            let _ = writeln!(md, "- {p}");
-        }
-    }
-    let path = out.join("report.md");
-    std::fs::write(&path, md).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok((path, files, problems))
 }
