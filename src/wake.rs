@@ -9,6 +9,7 @@ use crate::plots::{disk_map, equal_aspect_chart, line_plot, render, Series};
 use hub_analyzer::fourier::harmonics;
 use indicatif::{ProgressBar, ProgressStyle};
 use rotor_sim::config::{InflowModel, RotorConfig};
+use rotor_sim::inflow::free_wake::{FreeWake, Miss};
 use rotor_sim::inflow::momentum::{drees, glauert};
 use rotor_sim::rotor::{RevolutionResult, Rotor};
 use serde_json::json;
@@ -108,6 +109,43 @@ fn thrust_coefficient(rotor: &Rotor, r: &RevolutionResult) -> f64 {
     r.mean_hub[2] / (rotor.config().air_density() * PI)
 }
 
+/// What the wake report shows of the two trimmed rotors: inflow against momentum
+/// theory, the tip lift's BVI content, and the blade-vortex miss distance.
+struct Analysis<'a> {
+    /// Advance ratio mu.
+    mu: f64,
+    /// Thrust coefficient of the free-wake rotor.
+    ct: f64,
+    /// Glauert's momentum inflow at that C_T.
+    lambda_momentum: f64,
+    /// The wake's linear inflow fit lambda_0 + kx r cos(psi) + ky r sin(psi).
+    lambda0: f64,
+    kx: f64,
+    ky: f64,
+    /// The wake's mean induced inflow.
+    mean: f64,
+    /// Drees' kx and ky at this mu and inflow.
+    kx_drees: f64,
+    ky_drees: f64,
+    /// Blade 1's tip lift over the last revolution, free wake and uniform inflow.
+    lift_fw: &'a [f64],
+    lift_un: &'a [f64],
+    /// RMS of the tip lift's BVI harmonics, free wake and uniform inflow.
+    bvi_fw: f64,
+    bvi_un: f64,
+    /// Wake azimuths, deg.
+    psi_deg: Vec<f64>,
+    /// Blade 1's tip to the nearest tip vortex, 3-D, and the vortex height, per azimuth.
+    miss: Vec<(f64, f64)>,
+    /// Where the closest tip vortex crosses the blade outboard of 0.7 R, per azimuth.
+    crossing: Vec<Miss>,
+    /// The closest approach, R, and its azimuth, deg.
+    min_miss: f64,
+    min_at: f64,
+    /// Induced inflow seen by blade 1 at each wake azimuth, per radial panel.
+    map: Vec<Vec<f64>>,
+}
+
 /// Run `acf wake`: trims the case with the free wake and with uniform inflow, writes
 /// the plots and wake.json into `out`, and returns the table, the JSON and the files.
 pub fn run(
@@ -124,6 +162,24 @@ pub fn run(
     let fw = trim(cfg, max_revs, "free wake", quiet)?;
     let un = trim(uni_cfg, max_revs, "uniform", quiet)?;
     let wake = fw.rotor.wake().ok_or("the rotor built no free wake")?;
+    let a = analyse(case, &fw, &un, wake);
+
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut files = write_plots(out, case, wake, &a);
+    let value = wake_json(case, asked, &fw, &un, wake, &a);
+    let path = out.join("wake.json");
+    std::fs::write(
+        &path,
+        serde_json::to_string_pretty(&value).unwrap_or_default(),
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
+    files.push(path.clone());
+    let text = wake_table(&case.name, &fw, wake, &a, &path);
+    Ok((text, value, files))
+}
+
+/// The free-wake rotor's inflow, tip lift and miss distance against the uniform one's.
+fn analyse<'a>(case: &Case, fw: &'a Trimmed, un: &'a Trimmed, wake: &FreeWake) -> Analysis<'a> {
     let mu = case.rotor.flight.advance_ratio;
     let ct = thrust_coefficient(&fw.rotor, &fw.last);
     let free = fw.rotor.helicopter().free_stream(&fw.rotor.trim());
@@ -149,8 +205,33 @@ pub fn run(
         .position(|m| m.0 == min_miss)
         .map(|i| psi_deg[i])
         .unwrap_or(f64::NAN);
+    let map: Vec<Vec<f64>> = (0..n).map(|i| wake.inflow_row(0, i).to_vec()).collect();
+    Analysis {
+        mu,
+        ct,
+        lambda_momentum,
+        lambda0,
+        kx,
+        ky,
+        mean,
+        kx_drees,
+        ky_drees,
+        lift_fw,
+        lift_un,
+        bvi_fw,
+        bvi_un,
+        psi_deg,
+        miss,
+        crossing,
+        min_miss,
+        min_at,
+        map,
+    }
+}
 
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+/// The inflow map, the tip-vortex views, the miss distance and the tip lift; the files
+/// written (the plot errors go to stderr).
+fn write_plots(out: &Path, case: &Case, wake: &FreeWake, an: &Analysis) -> Vec<PathBuf> {
     let mut files = Vec::new();
     let mut errors = Vec::new();
     let mut keep = |(f, e): (Vec<PathBuf>, Vec<String>)| {
@@ -160,20 +241,85 @@ pub fn run(
     let name = &case.name;
 
     // Disk map of the induced inflow seen by blade 1 at each wake azimuth.
-    let psi_rad: Vec<f64> = psi_deg.iter().map(|d| d.to_radians()).collect();
-    let map: Vec<Vec<f64>> = (0..n).map(|i| wake.inflow_row(0, i).to_vec()).collect();
+    let psi_rad: Vec<f64> = an.psi_deg.iter().map(|d| d.to_radians()).collect();
+    let map = &an.map;
     let title = format!("{name}: free-wake induced inflow lambda_i (down +)");
     keep(render(
         out,
         "inflow_map",
         (820, 700),
-        &|a| disk_map(a, &title, "lambda_i", &psi_rad, wake.edges(), &map),
-        &|a| disk_map(a, &title, "lambda_i", &psi_rad, wake.edges(), &map),
+        &|a| disk_map(a, &title, "lambda_i", &psi_rad, wake.edges(), map),
+        &|a| disk_map(a, &title, "lambda_i", &psi_rad, wake.edges(), map),
     ));
+    plot_tip_vortices(out, name, case.rotor.rotor.blades, wake, &mut keep);
+    keep(line_plot(
+        out,
+        "miss_distance",
+        &format!("{name}: blade-vortex miss distance, blade 1"),
+        "azimuth of blade 1, deg",
+        "distance / R",
+        &[
+            Series {
+                label: "tip to nearest tip vortex (3-D)".into(),
+                points: an
+                    .psi_deg
+                    .iter()
+                    .copied()
+                    .zip(an.miss.iter().map(|m| m.0))
+                    .collect(),
+            },
+            Series {
+                label: "vortex height where it crosses r >= 0.7 R".into(),
+                points: an
+                    .psi_deg
+                    .iter()
+                    .copied()
+                    .zip(an.crossing.iter().map(|m| m.height))
+                    .collect(),
+            },
+        ],
+        false,
+    ));
+    let steps = an.lift_fw.len();
+    let az = |v: &[f64]| -> Vec<(f64, f64)> {
+        v.iter()
+            .enumerate()
+            .map(|(k, y)| (360.0 * k as f64 / steps as f64, *y))
+            .collect()
+    };
+    keep(line_plot(
+        out,
+        "tip_lift",
+        &format!("{name}: sectional lift at the tip station, blade 1"),
+        "azimuth of blade 1, deg",
+        "L (nondimensional)",
+        &[
+            Series {
+                label: "free wake".into(),
+                points: az(an.lift_fw),
+            },
+            Series {
+                label: "uniform inflow".into(),
+                points: az(an.lift_un),
+            },
+        ],
+        false,
+    ));
+    for e in &errors {
+        eprintln!("acf wake: plot: {e}");
+    }
+    files
+}
 
-    // Tip vortices at the instant blade 1 is at psi = 0: top and side views.
+/// The tip vortices at the instant blade 1 is at psi = 0, in top and side views.
+fn plot_tip_vortices(
+    out: &Path,
+    name: &str,
+    nb: usize,
+    wake: &FreeWake,
+    keep: &mut dyn FnMut((Vec<PathBuf>, Vec<String>)),
+) {
     let ages = wake.age_steps();
-    let nb = case.rotor.rotor.blades;
     let vortex = |b: usize, f: &dyn Fn([f64; 3]) -> (f64, f64)| Series {
         label: format!("blade {} tip vortex", b + 1),
         points: (0..=ages)
@@ -210,64 +356,23 @@ pub fn run(
         &|a| equal_aspect_chart(a, &t_side, "x/R (downstream)", "z/R (up)", &side),
         &|a| equal_aspect_chart(a, &t_side, "x/R (downstream)", "z/R (up)", &side),
     ));
-    keep(line_plot(
-        out,
-        "miss_distance",
-        &format!("{name}: blade-vortex miss distance, blade 1"),
-        "azimuth of blade 1, deg",
-        "distance / R",
-        &[
-            Series {
-                label: "tip to nearest tip vortex (3-D)".into(),
-                points: psi_deg
-                    .iter()
-                    .copied()
-                    .zip(miss.iter().map(|m| m.0))
-                    .collect(),
-            },
-            Series {
-                label: "vortex height where it crosses r >= 0.7 R".into(),
-                points: psi_deg
-                    .iter()
-                    .copied()
-                    .zip(crossing.iter().map(|m| m.height))
-                    .collect(),
-            },
-        ],
-        false,
-    ));
-    let steps = lift_fw.len();
-    let az = |v: &[f64]| -> Vec<(f64, f64)> {
-        v.iter()
-            .enumerate()
-            .map(|(k, y)| (360.0 * k as f64 / steps as f64, *y))
-            .collect()
-    };
-    keep(line_plot(
-        out,
-        "tip_lift",
-        &format!("{name}: sectional lift at the tip station, blade 1"),
-        "azimuth of blade 1, deg",
-        "L (nondimensional)",
-        &[
-            Series {
-                label: "free wake".into(),
-                points: az(lift_fw),
-            },
-            Series {
-                label: "uniform inflow".into(),
-                points: az(lift_un),
-            },
-        ],
-        false,
-    ));
-    for e in &errors {
-        eprintln!("acf wake: plot: {e}");
-    }
+}
 
+/// wake.json: the resolution, convergence, inflow, trims, tip lift, miss distance,
+/// inflow map and blade 1's tip vortex.
+fn wake_json(
+    case: &Case,
+    asked: InflowModel,
+    fw: &Trimmed,
+    un: &Trimmed,
+    wake: &FreeWake,
+    a: &Analysis,
+) -> serde_json::Value {
     let s = wake.settings();
-    let value = json!({
-        "case": name,
+    let ages = wake.age_steps();
+    let (miss, crossing) = (&a.miss, &a.crossing);
+    json!({
+        "case": case.name,
         "params_inflow_model": format!("{asked:?}"),
         "resolution": {
             "step_deg": 360.0 / s.steps as f64,
@@ -285,12 +390,12 @@ pub fn run(
         "converged": {"free_wake": fw.converged, "uniform": un.converged},
         "geometry_updates": wake.geometry_updates(),
         "eq6_residual": fw.last.wake_residual,
-        "ct": ct,
+        "ct": a.ct,
         "inflow": {
-            "mean_lambda_i": mean,
-            "linear_fit": {"lambda_0": lambda0, "kx": kx, "ky": ky},
-            "momentum_lambda_i": lambda_momentum,
-            "drees": {"kx": kx_drees, "ky": ky_drees},
+            "mean_lambda_i": a.mean,
+            "linear_fit": {"lambda_0": a.lambda0, "kx": a.kx, "ky": a.ky},
+            "momentum_lambda_i": a.lambda_momentum,
+            "drees": {"kx": a.kx_drees, "ky": a.ky_drees},
         },
         "trim_deg": {
             "free_wake": fw.rotor.trim().iter().map(|v| v.to_degrees()).collect::<Vec<_>>(),
@@ -298,31 +403,45 @@ pub fn run(
         },
         "tip_lift": {
             "harmonic_min": BVI_HARMONIC_MIN,
-            "high_harmonic_rms_free_wake": bvi_fw,
-            "high_harmonic_rms_uniform": bvi_un,
-            "free_wake": lift_fw,
-            "uniform": lift_un,
+            "high_harmonic_rms_free_wake": a.bvi_fw,
+            "high_harmonic_rms_uniform": a.bvi_un,
+            "free_wake": a.lift_fw,
+            "uniform": a.lift_un,
         },
         "miss_distance": {
-            "psi_deg": psi_deg,
+            "psi_deg": a.psi_deg,
             "tip_3d": miss.iter().map(|m| m.0).collect::<Vec<_>>(),
             "tip_3d_height": miss.iter().map(|m| m.1).collect::<Vec<_>>(),
             "crossing_height": crossing.iter().map(|m| if m.height.is_finite() { json!(m.height) } else { json!(null) }).collect::<Vec<_>>(),
             "crossing_r": crossing.iter().map(|m| if m.r.is_finite() { json!(m.r) } else { json!(null) }).collect::<Vec<_>>(),
-            "min_tip_3d": min_miss,
-            "min_tip_3d_psi_deg": min_at,
+            "min_tip_3d": a.min_miss,
+            "min_tip_3d_psi_deg": a.min_at,
         },
-        "inflow_map": {"psi_deg": psi_deg, "r_edges": wake.edges(), "lambda_i": map},
+        "inflow_map": {"psi_deg": a.psi_deg, "r_edges": wake.edges(), "lambda_i": a.map},
         "tip_vortex_blade1_psi0": (0..=ages).map(|j| { let p = wake.tip_node(0, 0, j); [p.x, p.y, p.z] }).collect::<Vec<_>>(),
-    });
-    let path = out.join("wake.json");
-    std::fs::write(
-        &path,
-        serde_json::to_string_pretty(&value).unwrap_or_default(),
-    )
-    .map_err(|e| format!("{}: {e}", path.display()))?;
-    files.push(path.clone());
+    })
+}
 
+/// The printed table: convergence, resolution, inflow against momentum theory and
+/// Drees, the tip lift's BVI content and the closest blade-vortex approach.
+fn wake_table(name: &str, fw: &Trimmed, wake: &FreeWake, a: &Analysis, path: &Path) -> String {
+    let s = wake.settings();
+    let Analysis {
+        mu,
+        ct,
+        mean,
+        lambda_momentum,
+        lambda0,
+        kx,
+        kx_drees,
+        ky,
+        ky_drees,
+        bvi_fw,
+        bvi_un,
+        min_miss,
+        min_at,
+        ..
+    } = *a;
     let mut text = format!(
         "free wake of {name} (mu = {mu:.3}): {} revolutions, {} geometry sweeps, eq. 6 residual {:.1e}{}\n",
         fw.revolutions,
@@ -351,5 +470,5 @@ pub fn run(
         "closest tip vortex to the tip of blade 1: {min_miss:.4} R at psi = {min_at:.0} deg\n"
     ));
     text.push_str(&format!("wrote {}\n", path.display()));
-    Ok((text, value, files))
+    text
 }
