@@ -75,6 +75,204 @@ fn spec_sub<T: DeserializeOwned + 'static>(
     acf_ros::node::subscription(node, &crate::bag::absolute(s), s)
 }
 
+/// The recorder's subscriptions: every topic of the loop, and /rosout.
+struct Subscriptions {
+    rev: Subscription<RevolutionSamples>,
+    hh: Subscription<HubHarmonics>,
+    trim: Subscription<TrimState>,
+    cmd: Subscription<FlapCommand>,
+    status: Subscription<ControllerStatus>,
+    state: Subscription<RotorState>,
+    wrench: Subscription<WrenchStamped>,
+    clock: Subscription<Clock>,
+    tf: Subscription<acf_msgs::std_types::TFMessage>,
+    log: Subscription<acf_bag::Log>,
+}
+
+impl Subscriptions {
+    /// Subscribe `node` to every topic.
+    fn new(node: &mut acf_ros::ros2_client::Node) -> Result<Self, String> {
+        let rev = spec_sub::<RevolutionSamples>(node, &topics::REVOLUTION)?;
+        let hh = spec_sub::<HubHarmonics>(node, &topics::HUB_HARMONICS)?;
+        let trim = spec_sub::<TrimState>(node, &topics::TRIM)?;
+        let cmd = spec_sub::<FlapCommand>(node, &topics::FLAP_COMMAND)?;
+        let status = spec_sub::<ControllerStatus>(node, &topics::STATUS)?;
+        let state = spec_sub::<RotorState>(node, &topics::STATE)?;
+        let wrench = spec_sub::<WrenchStamped>(node, &topics::HUB_WRENCH)?;
+        let clock = spec_sub::<Clock>(node, &topics::CLOCK)?;
+        let tf = spec_sub::<acf_msgs::std_types::TFMessage>(node, &topics::TF)?;
+        let log = rosout_sub(node)?;
+        Ok(Subscriptions {
+            rev,
+            hh,
+            trim,
+            cmd,
+            status,
+            state,
+            wrench,
+            clock,
+            tf,
+            log,
+        })
+    }
+
+    /// One pass over every topic into the bag and the record; the messages taken.
+    /// `last_sim_ns` is the latest sim time seen, at which /rosout lines are filed.
+    fn drain(&self, w: &mut BagWriter, sh: &Arc<Mutex<Shared>>, last_sim_ns: &mut u64) -> usize {
+        let mut got = drain(
+            &self.trim,
+            "/rotor/trim",
+            w,
+            sh,
+            |m| stamp_ns(&m.header),
+            |r, m| r.on_trim(m),
+        );
+        let before = got;
+        got += drain(
+            &self.rev,
+            "/rotor/revolution",
+            w,
+            sh,
+            |m| stamp_ns(&m.header),
+            |r, m| r.on_samples(m),
+        );
+        if got > before {
+            // A chunk per revolution: a recorder killed mid-run leaves a bag
+            // readable up to the last complete revolution.
+            let _ = w.flush();
+        }
+        if let Ok(s) = sh.lock() {
+            *last_sim_ns = (*last_sim_ns).max(
+                s.record
+                    .last_samples
+                    .as_ref()
+                    .map(|m| stamp_ns(&m.header))
+                    .unwrap_or(0),
+            );
+        }
+        got += drain(
+            &self.hh,
+            "/rotor/hub_harmonics",
+            w,
+            sh,
+            |m| stamp_ns(&m.header),
+            |r, m| r.on_harmonics(m),
+        );
+        got += drain(
+            &self.status,
+            "/acf/status",
+            w,
+            sh,
+            |m| stamp_ns(&m.header),
+            |r, m| r.on_status(m),
+        );
+        got += drain(
+            &self.cmd,
+            "/acf/flap_command",
+            w,
+            sh,
+            |m| stamp_ns(&m.header),
+            |r, m| r.on_command(m),
+        );
+        got + self.drain_unrecorded(w, sh, *last_sim_ns)
+    }
+
+    /// The topics the record does not keep, into the bag only.
+    fn drain_unrecorded(
+        &self,
+        w: &mut BagWriter,
+        sh: &Arc<Mutex<Shared>>,
+        last_sim_ns: u64,
+    ) -> usize {
+        let mut got = drain(
+            &self.state,
+            "/rotor/state",
+            w,
+            sh,
+            |m| stamp_ns(&m.header),
+            |_, _| {},
+        );
+        got += drain(
+            &self.wrench,
+            "/rotor/hub_wrench",
+            w,
+            sh,
+            |m| stamp_ns(&m.header),
+            |_, _| {},
+        );
+        got += drain(
+            &self.tf,
+            "/tf",
+            w,
+            sh,
+            |m| {
+                m.transforms
+                    .first()
+                    .map(|t| stamp_ns(&t.header))
+                    .unwrap_or(0)
+            },
+            |_, _| {},
+        );
+        got += drain(
+            &self.clock,
+            "/clock",
+            w,
+            sh,
+            |m| (m.clock.sec.max(0) as u64) * 1_000_000_000 + m.clock.nanosec as u64,
+            |_, _| {},
+        );
+        // /rosout carries wall-clock stamps; the bag's clock is sim time, so a
+        // log line is filed at the latest sim time seen.
+        let t_log = last_sim_ns;
+        got += drain(&self.log, ROSOUT, w, sh, |_| t_log, |_, _| {});
+        got
+    }
+}
+
+/// /rosout as rclcpp publishes it (reliable, transient local, 1000 deep).
+fn rosout_sub(node: &mut acf_ros::ros2_client::Node) -> Result<Subscription<acf_bag::Log>, String> {
+    let rosout_qos = acf_ros::ros2_client::QosProfile::subscription_default()
+        .reliability_reliable(acf_ros::ros2_client::qos::WhenFull::Block)
+        .durability(acf_ros::ros2_client::qos::Durability::TransientLocal)
+        .history(acf_ros::ros2_client::qos::History::KeepLast { depth: 1000 });
+    let t_log = node
+        .create_topic(
+            &acf_ros::node::ros_name(ROSOUT)?,
+            MessageTypeName::new("rcl_interfaces", "Log"),
+            &rosout_qos,
+        )
+        .map_err(|e| format!("{ROSOUT}: {e:?}"))?;
+    node.create_subscription(&t_log, None)
+        .map_err(|e| format!("{ROSOUT}: {e:?}"))
+}
+
+/// Drain `subs` until `stop`, then until 50 passes in a row find nothing.
+fn record_until_stopped(
+    subs: &Subscriptions,
+    writer: &mut BagWriter,
+    shared: &Arc<Mutex<Shared>>,
+    stop: &AtomicBool,
+) {
+    let mut last_sim_ns = 0u64;
+    let mut idle_after_stop = 0;
+    loop {
+        let got = subs.drain(writer, shared, &mut last_sim_ns);
+        if stop.load(Ordering::SeqCst) {
+            if got == 0 {
+                idle_after_stop += 1;
+                if idle_after_stop > 50 {
+                    break;
+                }
+            } else {
+                idle_after_stop = 0;
+            }
+        }
+        if got == 0 {
+            std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}
+
 impl Recorder {
     /// Subscribe to every topic and record into `writer` until stopped.
     pub fn start(mut writer: BagWriter, w_z: f64) -> Result<Recorder, String> {
@@ -85,29 +283,7 @@ impl Recorder {
                 NodeOptions::new(),
             )
             .map_err(|e| format!("cannot create the recorder node: {e:?}"))?;
-        let s_rev = spec_sub::<RevolutionSamples>(&mut node, &topics::REVOLUTION)?;
-        let s_hh = spec_sub::<HubHarmonics>(&mut node, &topics::HUB_HARMONICS)?;
-        let s_trim = spec_sub::<TrimState>(&mut node, &topics::TRIM)?;
-        let s_cmd = spec_sub::<FlapCommand>(&mut node, &topics::FLAP_COMMAND)?;
-        let s_status = spec_sub::<ControllerStatus>(&mut node, &topics::STATUS)?;
-        let s_state = spec_sub::<RotorState>(&mut node, &topics::STATE)?;
-        let s_wrench = spec_sub::<WrenchStamped>(&mut node, &topics::HUB_WRENCH)?;
-        let s_clock = spec_sub::<Clock>(&mut node, &topics::CLOCK)?;
-        let s_tf = spec_sub::<acf_msgs::std_types::TFMessage>(&mut node, &topics::TF)?;
-        let rosout_qos = acf_ros::ros2_client::QosProfile::subscription_default()
-            .reliability_reliable(acf_ros::ros2_client::qos::WhenFull::Block)
-            .durability(acf_ros::ros2_client::qos::Durability::TransientLocal)
-            .history(acf_ros::ros2_client::qos::History::KeepLast { depth: 1000 });
-        let t_log = node
-            .create_topic(
-                &acf_ros::node::ros_name(ROSOUT)?,
-                MessageTypeName::new("rcl_interfaces", "Log"),
-                &rosout_qos,
-            )
-            .map_err(|e| format!("{ROSOUT}: {e:?}"))?;
-        let s_log: Subscription<acf_bag::Log> = node
-            .create_subscription(&t_log, None)
-            .map_err(|e| format!("{ROSOUT}: {e:?}"))?;
+        let subs = Subscriptions::new(&mut node)?;
         let spinner = node.spinner().map_err(|e| format!("{e:?}"))?;
         std::thread::spawn(move || {
             let _ = futures::executor::block_on(spinner.spin());
@@ -120,121 +296,7 @@ impl Recorder {
         let (stop2, shared2) = (stop.clone(), shared.clone());
         let thread = std::thread::spawn(move || {
             let _keep = (ctx, node);
-            let mut last_sim_ns = 0u64;
-            let mut idle_after_stop = 0;
-            loop {
-                let w = &mut writer;
-                let sh = &shared2;
-                let mut got = drain(
-                    &s_trim,
-                    "/rotor/trim",
-                    w,
-                    sh,
-                    |m| stamp_ns(&m.header),
-                    |r, m| r.on_trim(m),
-                );
-                let before = got;
-                got += drain(
-                    &s_rev,
-                    "/rotor/revolution",
-                    w,
-                    sh,
-                    |m| stamp_ns(&m.header),
-                    |r, m| r.on_samples(m),
-                );
-                if got > before {
-                    // A chunk per revolution: a recorder killed mid-run leaves a bag
-                    // readable up to the last complete revolution.
-                    let _ = w.flush();
-                }
-                if let Ok(s) = sh.lock() {
-                    last_sim_ns = last_sim_ns.max(
-                        s.record
-                            .last_samples
-                            .as_ref()
-                            .map(|m| stamp_ns(&m.header))
-                            .unwrap_or(0),
-                    );
-                }
-                got += drain(
-                    &s_hh,
-                    "/rotor/hub_harmonics",
-                    w,
-                    sh,
-                    |m| stamp_ns(&m.header),
-                    |r, m| r.on_harmonics(m),
-                );
-                got += drain(
-                    &s_status,
-                    "/acf/status",
-                    w,
-                    sh,
-                    |m| stamp_ns(&m.header),
-                    |r, m| r.on_status(m),
-                );
-                got += drain(
-                    &s_cmd,
-                    "/acf/flap_command",
-                    w,
-                    sh,
-                    |m| stamp_ns(&m.header),
-                    |r, m| r.on_command(m),
-                );
-                got += drain(
-                    &s_state,
-                    "/rotor/state",
-                    w,
-                    sh,
-                    |m| stamp_ns(&m.header),
-                    |_, _| {},
-                );
-                got += drain(
-                    &s_wrench,
-                    "/rotor/hub_wrench",
-                    w,
-                    sh,
-                    |m| stamp_ns(&m.header),
-                    |_, _| {},
-                );
-                got += drain(
-                    &s_tf,
-                    "/tf",
-                    w,
-                    sh,
-                    |m| {
-                        m.transforms
-                            .first()
-                            .map(|t| stamp_ns(&t.header))
-                            .unwrap_or(0)
-                    },
-                    |_, _| {},
-                );
-                got += drain(
-                    &s_clock,
-                    "/clock",
-                    w,
-                    sh,
-                    |m| (m.clock.sec.max(0) as u64) * 1_000_000_000 + m.clock.nanosec as u64,
-                    |_, _| {},
-                );
-                // /rosout carries wall-clock stamps; the bag's clock is sim time, so a
-                // log line is filed at the latest sim time seen.
-                let t_log = last_sim_ns;
-                got += drain(&s_log, ROSOUT, w, sh, |_| t_log, |_, _| {});
-                if stop2.load(Ordering::SeqCst) {
-                    if got == 0 {
-                        idle_after_stop += 1;
-                        if idle_after_stop > 50 {
-                            break;
-                        }
-                    } else {
-                        idle_after_stop = 0;
-                    }
-                }
-                if got == 0 {
-                    std::thread::sleep(Duration::from_millis(2));
-                }
-            }
+            record_until_stopped(&subs, &mut writer, &shared2, &stop2);
             Some(writer)
         });
         Ok(Recorder {
@@ -300,6 +362,40 @@ pub fn run_dds(
         .params_file
         .canonicalize()
         .unwrap_or(case.params_file.clone());
+    let mut children = start_nodes(dir, &params, overrides)?;
+    let rotor_code = match watch_nodes(&recorder, &mut children, dir, progress) {
+        Ok(code) => code,
+        Err(msg) => {
+            kill_all(&mut children);
+            if let Some(w) = recorder.stop() {
+                let _ = w.finish();
+            }
+            return Err(msg);
+        }
+    };
+    wait_final_revolution(&recorder);
+    kill_all(&mut children);
+    let (mut record, written) = finish_recording(recorder)?;
+    if rotor_code != Some(0) {
+        let why = last_lines(&dir.join("rotor_sim.log"), 3);
+        record
+            .error
+            .get_or_insert(format!("rotor_sim stopped (exit {rotor_code:?}): {why}"));
+    }
+    Ok(DdsRun {
+        record,
+        rotor_sim_code: rotor_code,
+        written,
+    })
+}
+
+/// Start the three nodes with the params file and the -p `overrides`, each logging
+/// to NODE.log in `dir`.
+fn start_nodes(
+    dir: &Path,
+    params: &Path,
+    overrides: &[(String, String, String)],
+) -> Result<Vec<(String, Child)>, String> {
     let mut children: Vec<(String, Child)> = Vec::new();
     // Analyser and controller first, so they listen when revolution 0 comes.
     for node in ["hub_analyzer", "acf_controller", "rotor_sim"] {
@@ -308,7 +404,7 @@ pub fn run_dds(
             .map_err(|e| format!("{node}.log: {e}"))?;
         let log2 = log.try_clone().map_err(|e| format!("{node}.log: {e}"))?;
         let mut cmd = Command::new(exe);
-        cmd.arg("--ros-args").arg("--params-file").arg(&params);
+        cmd.arg("--ros-args").arg("--params-file").arg(params);
         for (n, k, v) in overrides {
             if n == node {
                 cmd.arg("-p").arg(format!("{k}:={v}"));
@@ -320,8 +416,18 @@ pub fn run_dds(
             .map_err(|e| format!("cannot start {node}: {e}"))?;
         children.push((node.to_string(), child));
     }
+    Ok(children)
+}
+
+/// Show the recorder's progress until rotor_sim exits: its exit code, or Err when
+/// another node failed (exited with an error code) first.
+fn watch_nodes(
+    recorder: &Recorder,
+    children: &mut [(String, Child)],
+    dir: &Path,
+    progress: &mut dyn FnMut(&RevolutionRecord),
+) -> Result<Option<i32>, String> {
     let mut shown = 0usize;
-    let rotor_code;
     loop {
         if let Ok(sh) = recorder.shared.lock() {
             let hist = sh.record.history();
@@ -332,33 +438,35 @@ pub fn run_dds(
         }
         if let Some((_, c)) = children.iter_mut().find(|(n, _)| n == "rotor_sim") {
             if let Ok(Some(st)) = c.try_wait() {
-                rotor_code = st.code();
-                break;
+                return Ok(st.code());
             }
         }
         for (n, c) in children.iter_mut().filter(|(n, _)| n != "rotor_sim") {
             if let Ok(Some(st)) = c.try_wait() {
                 if !st.success() && st.code().is_some() {
                     // A node that could not start (bad parameters) ends the run.
-                    let msg = format!(
+                    return Err(format!(
                         "{n} exited with {st}: {}",
                         last_lines(&dir.join(format!("{n}.log")), 5)
-                    );
-                    for (_, c) in children.iter_mut() {
-                        let _ = c.kill();
-                        let _ = c.wait();
-                    }
-                    if let Some(w) = recorder.stop() {
-                        let _ = w.finish();
-                    }
-                    return Err(msg);
+                    ));
                 }
             }
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    // The last status and samples are in flight when rotor_sim exits: wait for the
-    // recorder to hold a complete final revolution (or give up after a few seconds).
+}
+
+/// Kill and reap every node still running.
+fn kill_all(children: &mut [(String, Child)]) {
+    for (_, c) in children.iter_mut() {
+        let _ = c.kill();
+        let _ = c.wait();
+    }
+}
+
+/// Wait (5 s at most) until the recorder holds a complete final revolution.
+fn wait_final_revolution(recorder: &Recorder) {
+    // The last status and samples are in flight when rotor_sim exits.
     let t0 = Instant::now();
     while t0.elapsed() < Duration::from_secs(5) {
         let done = recorder.shared.lock().map(|s| {
@@ -370,10 +478,11 @@ pub fn run_dds(
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    for (_, c) in children.iter_mut() {
-        let _ = c.kill();
-        let _ = c.wait();
-    }
+}
+
+/// Stop the recorder and finish the bag: the record (a bag error as its error) and
+/// the messages written.
+fn finish_recording(recorder: Recorder) -> Result<(MessageRecord, u64), String> {
     let shared = recorder.shared.clone();
     let writer = recorder.stop();
     let mut record;
@@ -391,15 +500,5 @@ pub fn run_dds(
             record.error.get_or_insert(format!("bag not finished: {e}"));
         }
     }
-    if rotor_code != Some(0) {
-        let why = last_lines(&dir.join("rotor_sim.log"), 3);
-        record
-            .error
-            .get_or_insert(format!("rotor_sim stopped (exit {rotor_code:?}): {why}"));
-    }
-    Ok(DdsRun {
-        record,
-        rotor_sim_code: rotor_code,
-        written,
-    })
+    Ok((record, written))
 }
