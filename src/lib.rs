@@ -16,7 +16,5 @@ pub mod record;
 pub mod report;
 pub mod summary;
 pub mod sweep;
-pub mod sweep_cli;
-pub mod sweep_dds;
 pub mod time;
 pub mod wake;

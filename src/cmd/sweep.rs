@@ -1,9 +1,8 @@
 //! `acf sweep PARAMS`: the correlation study's phase sweeps; the flags checked and
-//! resolved into [`acf::sweep_cli::SweepArgs`], then the sweep run.
+//! resolved into [`acf::sweep::SweepArgs`], then the sweep run.
 
 use super::{parse_overrides, print_table_or_json, reexec_in_netns};
-use acf::sweep::{SweepSpec, Transport};
-use acf::sweep_cli::{families, numbers, SweepArgs};
+use acf::sweep::{families, numbers, SweepArgs, SweepSpec, Transport};
 use clap::Args;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -67,7 +66,7 @@ pub fn run(a: Flags) -> ExitCode {
     }
     let json = a.json;
     match resolve(a) {
-        Ok(args) => print_table_or_json("acf sweep", acf::sweep_cli::run(&args), json),
+        Ok(args) => print_table_or_json("acf sweep", acf::sweep::run(&args), json),
         Err(e) => {
             eprintln!("acf sweep: {e}");
             ExitCode::from(2)

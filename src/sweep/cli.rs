@@ -1,10 +1,12 @@
 //! The `acf sweep` command: parse the sweep, load each family's case, fly the units
 //! with a progress bar, then write sweep.json, the plots and a table.
 
-use crate::sweep::{
-    family_case, run_sweep, sweep_json, table, write_sweep_plots, Family, SweepBag, SweepSpec,
-    Transport,
-};
+use super::bag::SweepBag;
+use super::json::sweep_json;
+use super::plots::write_sweep_plots;
+use super::pool::{run_sweep, Pool, Transport};
+use super::spec::{family_case, Family, SweepSpec};
+use super::table::table;
 use acf_common::ParamValue;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -74,6 +76,22 @@ pub fn families(models: &str, cf_qs: &str, cf_rfa: &str) -> Result<Vec<Family>, 
     Ok(out)
 }
 
+/// A bar over every point of the sweep on a terminal, else hidden.
+fn progress_bar(a: &SweepArgs) -> ProgressBar {
+    let units = a.spec.units();
+    let total = (units.len() * a.spec.phases_deg.len()) as u64;
+    let bar = if a.quiet || !a.tty {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} points {wide_msg} [{elapsed}<{eta}]")
+            .unwrap_or(ProgressStyle::default_bar()),
+    );
+    bar
+}
+
 /// Run the sweep; returns (table, sweep.json, files) or the error. The run directory
 /// and its bag are written whatever happens to the units.
 pub fn run(a: &SweepArgs) -> Result<(String, serde_json::Value, Vec<PathBuf>), String> {
@@ -88,17 +106,7 @@ pub fn run(a: &SweepArgs) -> Result<(String, serde_json::Value, Vec<PathBuf>), S
         Path::new("bags").join(format!("{name}-sweep-{}", crate::time::utc_stamp()))
     });
     let bag = SweepBag::create(&dir)?;
-    let units = a.spec.units();
-    let total = (units.len() * a.spec.phases_deg.len()) as u64;
-    let bar = if a.quiet || !a.tty {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(total)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} points {wide_msg} [{elapsed}<{eta}]")
-            .unwrap_or(ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(a);
     let tick = |unit: &str, phase: Option<usize>, revs: u64| match phase {
         None => bar.set_message(format!("{unit}: trimming, rev {revs}")),
         Some(p) => {
@@ -125,7 +133,7 @@ pub fn run(a: &SweepArgs) -> Result<(String, serde_json::Value, Vec<PathBuf>), S
         &cases,
         &text,
         &a.spec,
-        crate::sweep::Pool {
+        Pool {
             workers: a.workers,
             transport: a.transport,
         },

@@ -3,8 +3,9 @@
 //! answering every HubHarmonics(k) with the open-loop FlapCommand of revolution k + 1
 //! (DESIGN.md section 3, lockstep). Everything received and sent goes to the bag.
 
+use super::bag::{unit_topic, SweepBag};
+use super::rig::{Observation, Rig};
 use crate::case::Case;
-use crate::sweep::{unit_topic, Observation, Rig, SweepBag};
 use acf_msgs::{FlapCommand, HubHarmonics, RevolutionSamples, TrimState};
 use acf_ros::ros2_client::{Context, Node, NodeName, NodeOptions, Publisher, Subscription};
 use acf_ros::topics::{FLAP_COMMAND, HUB_HARMONICS, REVOLUTION, TRIM};
@@ -73,7 +74,8 @@ impl<'a> DdsRig<'a> {
         });
         bag.add_unit(unit);
         let _ = case;
-        // The run directory's copy with namespace-wide node keys (`run_sweep` writes it).
+        // The run directory's copy with namespace-wide node keys (`run_sweep` writes it
+        // with `write_namespaced_params`).
         let params = run_dir.join("params.yaml");
         let params = params.canonicalize().unwrap_or(params);
         let mut rig = DdsRig {
@@ -255,5 +257,43 @@ impl Drop for DdsRig<'_> {
             let _ = c.kill();
             let _ = c.wait();
         }
+    }
+}
+
+/// Copy a params file for nodes in any namespace: each top-level node key `name:`
+/// becomes `/**/name:` (rclcpp matches a plain `name` only in the root namespace, and
+/// every unit's nodes live under /sweep/<unit>). Comments and lines are kept.
+pub fn write_namespaced_params(src: &Path, dst: &Path) -> Result<(), String> {
+    let text = std::fs::read_to_string(src).map_err(|e| format!("{}: {e}", src.display()))?;
+    let mut out = String::with_capacity(text.len() + 64);
+    for line in text.lines() {
+        let top = !line.starts_with([' ', '\t', '#', '-', '/']) && !line.is_empty();
+        match line.split_once(':') {
+            Some((key, rest)) if top && !key.contains(' ') && !key.contains('*') => {
+                out += &format!("/**/{key}:{rest}\n");
+            }
+            _ => {
+                out += line;
+                out.push('\n');
+            }
+        }
+    }
+    std::fs::write(dst, out).map_err(|e| format!("{}: {e}", dst.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn namespaced_params_keep_lines() {
+        let dir = std::env::temp_dir().join(format!("acf-sweep-ns-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let src = dir.join("a.yaml");
+        std::fs::write(&src, "# c: x\nrotor_sim:\n  ros__parameters:\n    a: 1\n/**/hub_analyzer:\n  ros__parameters: {}\n").unwrap();
+        write_namespaced_params(&src, &dir.join("b.yaml")).unwrap();
+        let out = std::fs::read_to_string(dir.join("b.yaml")).unwrap();
+        assert_eq!(out, "# c: x\n/**/rotor_sim:\n  ros__parameters:\n    a: 1\n/**/hub_analyzer:\n  ros__parameters: {}\n");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }
