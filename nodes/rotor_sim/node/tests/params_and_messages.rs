@@ -3,35 +3,30 @@
 use rotor_sim::rotor::{RevolutionResult, Rotor};
 use rotor_sim::trim::propulsive::attitude;
 
+/// rotor_sim's configuration from a params file's text.
+fn load(text: &str) -> Result<rotor_sim::config::RotorConfig, String> {
+    use acf_common::{collect_entries, resolve, ParamsFile};
+    let file = ParamsFile::parse_str(text, std::path::Path::new("case.yaml")).unwrap();
+    let entries = collect_entries(&[file], &[], "/rotor_sim");
+    let p = resolve(
+        &rotor_sim_node::params::declarations(),
+        &entries,
+        "rotor_sim",
+    )
+    .unwrap();
+    rotor_sim_node::params::from_resolved(&p)
+        .map(|(c, _, _)| c)
+        .map_err(|e| e.to_string())
+}
+
 /// RFA aerodynamics with harmonic balance is refused at parameter load, naming
 /// solver.method; the time domain takes the same models.
 #[test]
 fn rfa_with_harmonic_balance_is_refused_at_parameter_load() {
-    use acf_common::{collect_entries, resolve, ParamsFile};
-    let text = "rotor_sim:\n  ros__parameters:\n    solver: { method: harmonic_balance }\n    aero: { model: rfa }\n";
-    let file = ParamsFile::parse_str(text, std::path::Path::new("case.yaml")).unwrap();
-    let entries = collect_entries(&[file], &[], "/rotor_sim");
-    let p = resolve(
-        &rotor_sim_node::params::declarations(),
-        &entries,
-        "rotor_sim",
-    )
-    .unwrap();
-    let e = rotor_sim_node::params::from_resolved(&p)
-        .unwrap_err()
-        .to_string();
+    let e = load("rotor_sim:\n  ros__parameters:\n    solver: { method: harmonic_balance }\n    aero: { model: rfa }\n")
+        .unwrap_err();
     assert!(e.contains("solver.method") && e.contains("rfa"), "{e}");
-    // The time domain takes the same models.
-    let text = "rotor_sim:\n  ros__parameters:\n    aero: { model: rfa }\n";
-    let file = ParamsFile::parse_str(text, std::path::Path::new("case.yaml")).unwrap();
-    let entries = collect_entries(&[file], &[], "/rotor_sim");
-    let p = resolve(
-        &rotor_sim_node::params::declarations(),
-        &entries,
-        "rotor_sim",
-    )
-    .unwrap();
-    assert!(rotor_sim_node::params::from_resolved(&p).is_ok());
+    assert!(load("rotor_sim:\n  ros__parameters:\n    aero: { model: rfa }\n").is_ok());
 }
 
 fn trimmed(mu: f64) -> (Rotor, RevolutionResult) {

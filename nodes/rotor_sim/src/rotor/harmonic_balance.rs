@@ -130,12 +130,7 @@ impl Rotor {
         // azimuths, as the time domain samples them: the circulation loop of the
         // paper's Fig. 4 then runs around the harmonic balance, revolution by
         // revolution.
-        let wake_every = self
-            .inflow
-            .wake
-            .as_ref()
-            .map(|w| n / w.steps())
-            .unwrap_or(0);
+        let wake_every = self.wake_every();
         let mut sum = [0.0; 6];
         let mut dx = Vec::new();
         for j in 0..n {

@@ -225,6 +225,16 @@ impl Rotor {
         (rev * n + step as u64) as f64 * self.dt()
     }
 
+    /// Azimuth steps between the free wake's samples of the blades (0: no free wake).
+    fn wake_every(&self) -> usize {
+        let n = self.cfg.solver.steps_per_rev;
+        self.inflow
+            .wake
+            .as_ref()
+            .map(|w| n / w.steps())
+            .unwrap_or(0)
+    }
+
     fn harmonic_balance(&self) -> bool {
         self.cfg.solver.method == SolverMethod::HarmonicBalance
     }

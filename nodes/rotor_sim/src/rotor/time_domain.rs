@@ -63,12 +63,7 @@ impl Rotor {
         let x_start = self.states.clone();
         let aero_start = self.aero.clone();
         let mut aero = self.aero.clone();
-        let wake_every = self
-            .inflow
-            .wake
-            .as_ref()
-            .map(|w| n / w.steps())
-            .unwrap_or(0);
+        let wake_every = self.wake_every();
         let mut wake_samples: Vec<Vec<BladeSample>> = vec![Vec::new(); nb];
         let radii: Vec<Vec<f64>> = if wake_every > 0 {
             self.blades.iter().map(|b| b.station_radii()).collect()

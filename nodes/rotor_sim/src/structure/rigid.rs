@@ -37,7 +37,7 @@ use crate::structure::beam_modes::{
 };
 use crate::structure::io::{BladeInput, BladeOutput};
 use crate::structure::stations::{
-    flap_hinge_y, flap_masses, flap_span, section_aero, span_stations,
+    flap_hinge_y, flap_masses, flap_span, lift_direction, profile_drag, section_aero, span_stations,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -764,14 +764,12 @@ impl AeroSums {
 impl StationAir {
     /// Profile drag per unit span along the in-plane relative wind, rho b C_d0 |w| w.
     fn drag(&self, p: &RigidBlade) -> Vector3<f64> {
-        self.w_sec * (p.aero.drag_factor() * self.w_sec.norm())
+        profile_drag(self.w_sec, p.aero.drag_factor())
     }
 
-    /// Direction of the circulatory lift: normal to the relative wind in the section
-    /// plane.
+    /// Direction of the circulatory lift.
     fn lift_direction(&self) -> Vector3<f64> {
-        let (uu, w_n) = (self.motion.u, self.motion.w_n);
-        (self.n_hat * uu + self.t_hat * w_n) / (uu * uu + w_n * w_n).sqrt()
+        lift_direction(self.n_hat, self.t_hat, self.motion.u, self.motion.w_n)
     }
 }
 

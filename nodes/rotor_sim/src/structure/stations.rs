@@ -6,6 +6,7 @@ use crate::aero::quasisteady::SectionAero;
 use crate::aero::theodorsen::TFunctions;
 use crate::config::RotorConfig;
 use crate::quadrature::composite;
+use nalgebra::Vector3;
 
 /// Radii r1, r2 of the flap's inboard and outboard ends (`flap.center`, `flap.span`),
 /// checked to lie between the blade's root `e` (called `root` in the message) and the
@@ -71,4 +72,21 @@ pub(crate) fn section_aero(cfg: &RotorConfig) -> SectionAero {
         cf: cfg.flap.correction,
         t: TFunctions::new(cfg.flap_hinge(), cfg.elastic_axis()),
     }
+}
+
+/// Profile drag per unit span along the in-plane relative wind `w_sec`,
+/// rho b C_d0 |w| w (`drag_factor` = rho b C_d0).
+pub(crate) fn profile_drag(w_sec: Vector3<f64>, drag_factor: f64) -> Vector3<f64> {
+    w_sec * (drag_factor * w_sec.norm())
+}
+
+/// Direction of the circulatory lift: normal to the relative wind (u along the
+/// section's `n_hat`, w_n along `t_hat`) in the section plane.
+pub(crate) fn lift_direction(
+    n_hat: Vector3<f64>,
+    t_hat: Vector3<f64>,
+    u: f64,
+    w_n: f64,
+) -> Vector3<f64> {
+    (n_hat * u + t_hat * w_n) / (u * u + w_n * w_n).sqrt()
 }

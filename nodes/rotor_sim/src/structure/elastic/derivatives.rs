@@ -20,6 +20,7 @@ use crate::aero::quasisteady::{SectionLoads, SectionMotion};
 use crate::aero::rfa::{AeroCtx, RfaLoads};
 use crate::structure::io::{BladeInput, BladeOutput};
 use crate::structure::rigid::{rot_flap, rot_lag, rot_x};
+use crate::structure::stations::{lift_direction, profile_drag};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// What every slice of one evaluation shares (OpenFAST style): the blade's parameters
@@ -779,14 +780,12 @@ impl RootSums {
 impl SliceAir {
     /// Profile drag per unit span along the in-plane relative wind, rho b C_d0 |w| w.
     fn drag(&self, p: &ElasticBlade) -> Vector3<f64> {
-        self.w_sec * (p.aero.drag_factor() * self.w_sec.norm())
+        profile_drag(self.w_sec, p.aero.drag_factor())
     }
 
-    /// Direction of the circulatory lift: normal to the relative wind in the section
-    /// plane.
+    /// Direction of the circulatory lift.
     fn lift_direction(&self) -> Vector3<f64> {
-        let (uu, w_n) = (self.motion.u, self.motion.w_n);
-        (self.n_hat * uu + self.t_hat * w_n) / (uu * uu + w_n * w_n).sqrt()
+        lift_direction(self.n_hat, self.t_hat, self.motion.u, self.motion.w_n)
     }
 }
 
