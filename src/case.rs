@@ -98,9 +98,14 @@ pub fn load_case(
     let controller = acf_controller::node_params::from_resolved(&resolved[2])
         .map_err(|e| ParamErrors(vec![locate(e, &resolved[2], NODES[2])]))?;
     // Checks that need the whole model (the blade must build) belong to validation too.
-    if let Err(m) = (0..rotor.rotor.blades)
-        .try_for_each(|b| rotor_sim::structure::blade::Blade::new(&rotor, b).map(|_| ()))
-    {
+    // `from_resolved` has built every elastic blade already (naming the key), so only
+    // the rigid blade is left to build here.
+    let built = match rotor.blade_model {
+        rotor_sim::config::BladeModel::Elastic => Ok(()),
+        rotor_sim::config::BladeModel::Rigid => (0..rotor.rotor.blades)
+            .try_for_each(|b| rotor_sim::structure::blade::Blade::new(&rotor, b).map(|_| ())),
+    };
+    if let Err(m) = built {
         return Err(ParamErrors(vec![ParamError::new(m)
             .with_file(path)
             .with_node("rotor_sim")]));
