@@ -149,26 +149,17 @@ fn dds_loop_scenarios() {
         .unwrap();
     let t0 = Instant::now();
     let exe = Path::new(ACF).with_file_name("acf_controller");
-    let running = || {
-        Command::new("pgrep")
-            .arg("-f")
-            .arg(exe.to_str().unwrap())
-            .stdout(Stdio::null())
-            .status()
-            .map(|s| s.success())
-            .unwrap_or(false)
-    };
-    while !running() && t0.elapsed() < Duration::from_secs(20) {
+    // This run's own acf_controller: a descendant of the child we started (through the
+    // namespace re-execution), found by PID, so no other run's node is touched.
+    let ours = || descendant_running(child.id(), &exe);
+    while ours().is_none() && t0.elapsed() < Duration::from_secs(20) {
         std::thread::sleep(Duration::from_millis(50));
     }
     // A few revolutions into the loop, so that the bag has some before the kill.
     std::thread::sleep(Duration::from_secs(2));
-    let k = Command::new("pkill")
-        .arg("-f")
-        .arg(exe.to_str().unwrap())
-        .status()
-        .unwrap();
-    assert!(k.success(), "acf_controller was not running to be killed");
+    let pid = ours().expect("acf_controller was not running to be killed");
+    let k = Command::new("kill").arg(pid.to_string()).status().unwrap();
+    assert!(k.success(), "kill {pid} failed");
     let out = child.wait_with_output().unwrap();
     assert!(t0.elapsed() < Duration::from_secs(60));
     assert!(
@@ -272,4 +263,43 @@ fn dds_loop_scenarios() {
         e.contains("rotor.bladez") && e.contains("rotor.blades"),
         "{e}"
     );
+}
+
+/// The PID of a running descendant of process `root` whose executable is `exe`, from
+/// /proc (parent links in `stat`, the command in `cmdline`).
+fn descendant_running(root: u32, exe: &Path) -> Option<u32> {
+    let mut parent = std::collections::HashMap::new();
+    for e in std::fs::read_dir("/proc").ok()?.flatten() {
+        let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(e.path().join("stat")) else {
+            continue;
+        };
+        // pid (comm) state ppid ...: comm may hold spaces, so split after its ')'.
+        let ppid = stat
+            .rsplit_once(')')
+            .and_then(|(_, rest)| rest.split_whitespace().nth(1))
+            .and_then(|p| p.parse::<u32>().ok());
+        if let Some(ppid) = ppid {
+            parent.insert(pid, ppid);
+        }
+    }
+    let descends = |mut p: u32| {
+        while let Some(&q) = parent.get(&p) {
+            if q == root {
+                return true;
+            }
+            if q <= 1 {
+                return false;
+            }
+            p = q;
+        }
+        false
+    };
+    parent.keys().copied().find(|&pid| {
+        let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).unwrap_or_default();
+        let first = cmd.split(|b| *b == 0).next().unwrap_or_default();
+        Path::new(std::str::from_utf8(first).unwrap_or("")) == exe && descends(pid)
+    })
 }
