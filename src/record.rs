@@ -122,6 +122,24 @@ impl MessageRecord {
         }
     }
 
+    /// Measurements the controller took from revolutions that failed its settle tests
+    /// (`settle.max_revolutions`): revolutions after which the commanded u changed
+    /// while their residuals were unsettled.
+    pub fn unsettled_measurements(&self, p: &acf_controller::ControllerParams) -> u32 {
+        let u = |s: &ControllerStatus| (s.cos_rad.clone(), s.sin_rad.clone());
+        self.statuses
+            .iter()
+            .zip(self.statuses.iter().skip(1))
+            .filter(|((_, a), (k, b))| {
+                u(a) != u(b)
+                    && self
+                        .harmonics
+                        .get(k)
+                        .is_some_and(|h| !acf_controller::residuals_settled(p, h))
+            })
+            .count() as u32
+    }
+
     /// The last controller status.
     pub fn last_status(&self) -> Option<&ControllerStatus> {
         self.statuses.values().next_back()

@@ -88,7 +88,8 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
         "flap_power_si": power_si,
         "controller": {"steps": rec.steps(), "converged": rec.converged(),
                        "status": rec.last_status().map(|s| s.phase.clone()).unwrap_or_default(),
-                       "unconstrained_peak_deg": rec.last_status().map(|s| s.unconstrained_peak_rad.to_degrees()).unwrap_or(0.0)},
+                       "unconstrained_peak_deg": rec.last_status().map(|s| s.unconstrained_peak_rad.to_degrees()).unwrap_or(0.0),
+                       "unsettled_measurements": rec.unsettled_measurements(&case.controller)},
         "blades": nb,
         "rigid_blade": if blade_model == "rigid" { matching } else { None },
         "elastic_blade": elastic_blade_json(case),
@@ -344,14 +345,19 @@ pub fn table(s: &Value) -> String {
         f(&t["residual"]).trim()
     ));
     out.push_str(&format!(
-        "controller: {} steps, {} (converged {}; unconstrained optimum's peak flap {} deg)\n",
+        "controller: {} steps, {} (converged {}; unconstrained optimum's peak flap {} deg){}\n",
         s["controller"]["steps"],
         s["controller"]["status"].as_str().unwrap_or("-"),
         s["controller"]["converged"],
         s["controller"]["unconstrained_peak_deg"]
             .as_f64()
             .map(|x| format!("{x:.2}"))
-            .unwrap_or_else(|| "-".into())
+            .unwrap_or_else(|| "-".into()),
+        match s["controller"]["unsettled_measurements"].as_u64() {
+            Some(n) if n > 0 =>
+                format!("; {n} measurements from unsettled responses (settle.max_revolutions)"),
+            _ => String::new(),
+        }
     ));
     out
 }

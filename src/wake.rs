@@ -19,6 +19,9 @@ use std::path::{Path, PathBuf};
 /// Periodicity tolerance of the trimmed response, as the controller's default.
 const PERIODIC_TOL: f64 = 1e-6;
 
+/// The fixed-frame hub loads in `RevolutionResult::hub` order (summary.json's names).
+const HUB_LOADS: [&str; 6] = ["fhx", "fhy", "fhz", "mhx", "mhy", "mhz"];
+
 /// Lowest harmonic counted as BVI content of the tip lift, per rev: above the Nb/rev
 /// and 2 Nb/rev content that uniform inflow already has for four blades.
 pub const BVI_HARMONIC_MIN: usize = 10;
@@ -104,6 +107,19 @@ pub fn trim(
     })
 }
 
+/// Nb/rev amplitude of each fixed-frame hub load (FHX FHY FHZ MHX MHY MHZ,
+/// nondimensional as the controller's z) over a revolution: the vibratory loads the
+/// controller of eq. 14 acts on, so a wake resolution study reads the loads it changes.
+pub fn nbrev_hub_loads(r: &RevolutionResult, blades: usize) -> [f64; 6] {
+    let mut a = [f64::NAN; 6];
+    for (i, ai) in a.iter_mut().enumerate() {
+        let x: Vec<f64> = r.hub.iter().map(|h| h[i]).collect();
+        let (c, s) = harmonics(&x, blades);
+        *ai = c[blades].hypot(s[blades]);
+    }
+    a
+}
+
 /// Thrust coefficient C_T of a revolution's mean hub loads.
 fn thrust_coefficient(rotor: &Rotor, r: &RevolutionResult) -> f64 {
     r.mean_hub[2] / (rotor.config().air_density() * PI)
@@ -133,6 +149,9 @@ struct Analysis<'a> {
     /// RMS of the tip lift's BVI harmonics, free wake and uniform inflow.
     bvi_fw: f64,
     bvi_un: f64,
+    /// Nb/rev hub loads of the last revolution, free wake and uniform inflow.
+    nbrev_fw: [f64; 6],
+    nbrev_un: [f64; 6],
     /// Wake azimuths, deg.
     psi_deg: Vec<f64>,
     /// Blade 1's tip to the nearest tip vortex, 3-D, and the vortex height, per azimuth.
@@ -194,6 +213,9 @@ fn analyse<'a>(case: &Case, fw: &'a Trimmed, un: &'a Trimmed, wake: &FreeWake) -
     let lift_un = &un.last.tip_lift[0];
     let bvi_fw = high_harmonic_rms(lift_fw, BVI_HARMONIC_MIN);
     let bvi_un = high_harmonic_rms(lift_un, BVI_HARMONIC_MIN);
+    let blades = case.rotor.rotor.blades;
+    let nbrev_fw = nbrev_hub_loads(&fw.last, blades);
+    let nbrev_un = nbrev_hub_loads(&un.last, blades);
 
     let n = wake.steps();
     let psi_deg: Vec<f64> = (0..n).map(|i| 360.0 * i as f64 / n as f64).collect();
@@ -220,6 +242,8 @@ fn analyse<'a>(case: &Case, fw: &'a Trimmed, un: &'a Trimmed, wake: &FreeWake) -
         lift_un,
         bvi_fw,
         bvi_un,
+        nbrev_fw,
+        nbrev_un,
         psi_deg,
         miss,
         crossing,
@@ -389,6 +413,7 @@ fn wake_json(
         "revolutions": {"free_wake": fw.revolutions, "uniform": un.revolutions},
         "converged": {"free_wake": fw.converged, "uniform": un.converged},
         "geometry_updates": wake.geometry_updates(),
+        "geometry_residual": wake.geometry_residual(),
         "eq6_residual": fw.last.wake_residual,
         "ct": a.ct,
         "inflow": {
@@ -396,6 +421,10 @@ fn wake_json(
             "linear_fit": {"lambda_0": a.lambda0, "kx": a.kx, "ky": a.ky},
             "momentum_lambda_i": a.lambda_momentum,
             "drees": {"kx": a.kx_drees, "ky": a.ky_drees},
+        },
+        "hub_loads_nbrev": {
+            "free_wake": loads_json(&a.nbrev_fw),
+            "uniform": loads_json(&a.nbrev_un),
         },
         "trim_deg": {
             "free_wake": fw.rotor.trim().iter().map(|v| v.to_degrees()).collect::<Vec<_>>(),
@@ -422,6 +451,15 @@ fn wake_json(
     })
 }
 
+fn loads_json(a: &[f64; 6]) -> serde_json::Value {
+    let m: serde_json::Map<String, serde_json::Value> = HUB_LOADS
+        .iter()
+        .zip(a)
+        .map(|(k, v)| (k.to_string(), json!(v)))
+        .collect();
+    serde_json::Value::Object(m)
+}
+
 /// The printed table: convergence, resolution, inflow against momentum theory and
 /// Drees, the tip lift's BVI content and the closest blade-vortex approach.
 fn wake_table(name: &str, fw: &Trimmed, wake: &FreeWake, a: &Analysis, path: &Path) -> String {
@@ -443,9 +481,10 @@ fn wake_table(name: &str, fw: &Trimmed, wake: &FreeWake, a: &Analysis, path: &Pa
         ..
     } = *a;
     let mut text = format!(
-        "free wake of {name} (mu = {mu:.3}): {} revolutions, {} geometry sweeps, eq. 6 residual {:.1e}{}\n",
+        "free wake of {name} (mu = {mu:.3}): {} revolutions, {} geometry sweeps (last moved the first turn {:.1e} R), eq. 6 residual {:.1e}{}\n",
         fw.revolutions,
         wake.geometry_updates(),
+        wake.geometry_residual(),
         fw.last.wake_residual,
         if fw.converged { "" } else { "  NOT CONVERGED" }
     );
@@ -469,6 +508,18 @@ fn wake_table(name: &str, fw: &Trimmed, wake: &FreeWake, a: &Analysis, path: &Pa
     text.push_str(&format!(
         "closest tip vortex to the tip of blade 1: {min_miss:.4} R at psi = {min_at:.0} deg\n"
     ));
+    text.push_str(&format!(
+        "{}/rev hub loads     free wake   uniform\n",
+        fw.last.root.len()
+    ));
+    for (k, name) in HUB_LOADS.iter().enumerate() {
+        text.push_str(&format!(
+            "  {:<16}  {:9.3e}   {:9.3e}\n",
+            name.to_uppercase(),
+            a.nbrev_fw[k],
+            a.nbrev_un[k]
+        ));
+    }
     text.push_str(&format!("wrote {}\n", path.display()));
     text
 }

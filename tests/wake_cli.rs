@@ -35,6 +35,24 @@ fn wake_command_writes_json_and_plots() {
         .unwrap();
     let un = v["tip_lift"]["high_harmonic_rms_uniform"].as_f64().unwrap();
     assert!(fw > 100.0 * un, "free wake {fw}, uniform {un}");
+    // The 4/rev hub loads: "at mu = 0.15 the effects of BVI are strong and represent
+    // the primary source of higher harmonic airloads" (the paper, section 6.1), so the
+    // 4/rev vertical force is higher with the free wake than with uniform inflow.
+    let loads = &v["hub_loads_nbrev"];
+    for k in ["fhx", "fhy", "fhz", "mhx", "mhy", "mhz"] {
+        for m in ["free_wake", "uniform"] {
+            let x = loads[m][k].as_f64().unwrap();
+            assert!(x.is_finite() && x > 0.0, "{m} {k} = {x}");
+        }
+    }
+    let (fz_fw, fz_un) = (
+        loads["free_wake"]["fhz"].as_f64().unwrap(),
+        loads["uniform"]["fhz"].as_f64().unwrap(),
+    );
+    assert!(
+        fz_fw > fz_un,
+        "4/rev FHZ free wake {fz_fw}, uniform {fz_un}"
+    );
     // The disk map has one row per azimuth and one value per radial panel.
     let map = v["inflow_map"]["lambda_i"].as_array().unwrap();
     let edges = v["inflow_map"]["r_edges"].as_array().unwrap();

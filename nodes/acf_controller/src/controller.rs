@@ -24,6 +24,7 @@ use crate::vibration::{try_z_vector, vibration_index};
 use crate::{ControllerError, ControllerParams, FlapLimits, Identification, Weights};
 use acf_msgs::{ControllerStatus, FlapCommand, HubHarmonics};
 use nalgebra::{DMatrix, DVector};
+use std::collections::VecDeque;
 
 /// Where the controller is.
 #[derive(Clone, Debug, PartialEq)]
@@ -99,6 +100,17 @@ struct FdRun {
     t: DMatrix<f64>,
 }
 
+/// The settle tests on one revolution's residuals: trim converged (if required),
+/// periodic, and the free wake's circulation (eq. 6) and geometry converged (if any).
+pub fn residuals_settled(p: &ControllerParams, h: &HubHarmonics) -> bool {
+    let trim_ok = !p.require_trim || h.trim_converged;
+    // NaN residuals compare false: never settled.
+    let periodic = h.periodicity_residual < p.periodicity_tol;
+    let wake_ok = h.wake_residual < 0.0 || h.wake_residual < p.wake_tol;
+    let geometry_ok = h.wake_geometry_residual < p.wake_geometry_tol;
+    trim_ok && periodic && wake_ok && geometry_ok
+}
+
 /// The local optimal controller of eqs. 14-19 (see the module doc).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Controller {
@@ -126,6 +138,11 @@ pub struct Controller {
     saturated: bool,
     /// Peak flap angle of the last step's unconstrained optimum u*, rad.
     unconstrained_peak: f64,
+    /// z of the revolutions flown with the current u past settle_revs, newest last, at
+    /// most settle_average_revs (only kept when settle_max_revs > 0).
+    z_window: VecDeque<DVector<f64>>,
+    /// Measurements taken unsettled, as the window's mean (settle_max_revs).
+    unsettled_measurements: u32,
 }
 
 impl Controller {
@@ -151,6 +168,8 @@ impl Controller {
             step_limit: params.max_steps,
             saturated: false,
             unconstrained_peak: 0.0,
+            z_window: VecDeque::new(),
+            unsettled_measurements: 0,
             params,
         })
     }
@@ -242,6 +261,11 @@ impl Controller {
                 end: End::Converged,
             })
     }
+    /// Measurements taken from a response that never settled, as the mean z of the
+    /// last `settle.average_revolutions` (`settle.max_revolutions`).
+    pub fn unsettled_measurements(&self) -> u32 {
+        self.unsettled_measurements
+    }
     /// Last revolution answered.
     pub fn last_revolution(&self) -> Option<u64> {
         self.last_revolution
@@ -272,9 +296,18 @@ impl Controller {
         let rev = h.revolution;
         self.blades = Some(h.blades);
         self.last_revolution = Some(rev);
-        if !self.settled(h) {
-            return Ok(self.phase.status_name());
-        }
+        let z = if self.settled(h) {
+            z
+        } else {
+            match self.unsettled_mean(z, rev) {
+                Some(mean) => {
+                    self.unsettled_measurements += 1;
+                    mean
+                }
+                None => return Ok(self.phase.status_name()),
+            }
+        };
+        self.z_window.clear();
         self.z_current = Some(z.clone());
         match self.phase.clone() {
             Phase::WaitSettle => {
@@ -312,18 +345,46 @@ impl Controller {
     /// settle_revs revolutions flown with the current u before this one.
     fn settled(&self, h: &HubHarmonics) -> bool {
         let p = &self.params;
-        let trim_ok = !p.require_trim || h.trim_converged;
-        // NaN residuals compare false: never settled.
-        let periodic = h.periodicity_residual < p.periodicity_tol;
-        let wake_ok = h.wake_residual < 0.0 || h.wake_residual < p.wake_tol;
-        let geometry_ok = h.wake_geometry_residual < p.wake_geometry_tol;
         let revs_ok = match self.u_flies_from {
             None => true,
             Some(first) => {
                 h.revolution >= first && h.revolution - first >= u64::from(p.settle_revs)
             }
         };
-        trim_ok && periodic && wake_ok && geometry_ok && revs_ok
+        residuals_settled(p, h) && revs_ok
+    }
+
+    /// With `settle_max_revs` > 0, keeps z of the revolutions past `settle_revs` with
+    /// the current u; once `settle_max_revs` of them have flown unsettled, their last
+    /// `settle_average_revs` are the measurement (their mean z).
+    fn unsettled_mean(&mut self, z: DVector<f64>, rev: u64) -> Option<DVector<f64>> {
+        let p = &self.params;
+        if p.settle_max_revs == 0 {
+            return None;
+        }
+        let first = self.u_flies_from.unwrap_or(0);
+        if rev < first + u64::from(p.settle_revs) {
+            return None;
+        }
+        self.z_window.push_back(z);
+        while self.z_window.len() > p.settle_average_revs as usize {
+            self.z_window.pop_front();
+        }
+        // A window refilled after a measurement with the same u waits for its own
+        // settle_average_revs revolutions.
+        let flown = rev - first + 1;
+        if flown < u64::from(p.settle_max_revs)
+            || self.z_window.len() < p.settle_average_revs as usize
+        {
+            return None;
+        }
+        let n = self.z_window.len() as f64;
+        let sum = self
+            .z_window
+            .iter()
+            .skip(1)
+            .fold(self.z_window[0].clone(), |s, z| s + z);
+        Some(sum / n)
     }
 
     /// Commands `u` from revolution rev + 1 on (a change restarts the settling count).
@@ -331,6 +392,7 @@ impl Controller {
         if u != self.u {
             self.u = u;
             self.u_flies_from = Some(rev.saturating_add(1));
+            self.z_window.clear();
         }
     }
 

@@ -29,7 +29,7 @@ pub mod params;
 pub mod vibration;
 
 pub use acf_msgs::{ControllerStatus, FlapCommand, HubHarmonics};
-pub use controller::{Controller, Phase};
+pub use controller::{residuals_settled, Controller, Phase};
 pub use error::ControllerError;
 pub use flap_limits::FlapLimits;
 pub use optimal::{constrained_step, objective, optimal_step, unconstrained_step, Step};

@@ -34,6 +34,8 @@ fn table() -> Table<ControllerParams> {
     t.double("settle.wake_geometry_tol", |c| &mut c.wake_geometry_tol, "largest free-wake geometry residual (RMS tip-vortex node movement of the revolution's update, R) of a settled response").range(1e-14, 1.0);
     t.flag("settle.require_trim", |c| &mut c.require_trim, "use z only with the trim converged");
     t.map("settle.revolutions", |c| c.settle_revs as usize, |c, v: usize| c.settle_revs = v as u32, "revolutions after a change of u never used for z").int_range(0, 1000);
+    t.map("settle.max_revolutions", |c| c.settle_max_revs as usize, |c, v: usize| c.settle_max_revs = v as u32, "revolutions with one u after which a response still unsettled is measured as the mean z of the last settle.average_revolutions (0: wait for the settle tests)").int_range(0, 100_000);
+    t.map("settle.average_revolutions", |c| c.settle_average_revs as usize, |c, v: usize| c.settle_average_revs = v as u32, "revolutions averaged for an unsettled measurement (settle.max_revolutions)").int_range(1, 1000);
     t.map("convergence.max_steps", |c| c.max_steps as usize, |c, v: usize| c.max_steps = v as u32, "largest number of control steps").int_range(1, 1000);
     t.double("convergence.rel_tol", |c| &mut c.converge_rel_tol, "converged when sqrt(J_z) changes by less than this fraction of the baseline").range(1e-9, 1.0);
     t

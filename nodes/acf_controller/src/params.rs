@@ -83,6 +83,13 @@ pub struct ControllerParams {
     /// the flap blend are still settling): z is accepted from the (settle_revs + 1)-th
     /// revolution flown with the new u.
     pub settle_revs: u32,
+    /// Revolutions with one u after which a response that has still not settled is
+    /// measured anyway, as the mean z of the last `settle_average_revs` revolutions
+    /// (0: wait for the settle tests however long). For a response that never settles:
+    /// a limit cycle or an aperiodic wake, measured as a balance averages a test rotor.
+    pub settle_max_revs: u32,
+    /// Revolutions averaged for an unsettled measurement (`settle_max_revs`).
+    pub settle_average_revs: u32,
     /// Largest number of control steps (per run, and again after a live weight change).
     pub max_steps: u32,
     /// Converged when |sqrt(J_z,i) - sqrt(J_z,i-1)| < converge_rel_tol sqrt(J_z,baseline),
@@ -110,6 +117,8 @@ impl Default for ControllerParams {
             wake_geometry_tol: 1e-3,
             require_trim: true,
             settle_revs: 1,
+            settle_max_revs: 0,
+            settle_average_revs: 10,
             max_steps: 10,
             converge_rel_tol: 0.005,
         }
@@ -160,6 +169,15 @@ impl ControllerParams {
             if !(v.is_finite() && v > 0.0) {
                 return bad(format!("{name} is {v}, must be finite and > 0"));
             }
+        }
+        if self.settle_max_revs > 0 && self.settle_average_revs > self.settle_max_revs {
+            return bad(format!(
+                "settle_average_revs is {}, more than settle_max_revs = {}",
+                self.settle_average_revs, self.settle_max_revs
+            ));
+        }
+        if self.settle_average_revs == 0 {
+            return bad("settle_average_revs is 0, must be at least 1".into());
         }
         let n_max = self.harmonics.iter().copied().max().unwrap_or(0);
         // Fewer points than 2 n_max + 1 cannot pin down a trigonometric polynomial of

@@ -505,6 +505,69 @@ fn settle_revs_keeps_the_transient_revolution_out() {
     }
 }
 
+/// A response that never settles (a period-2 cycle of +-c about the plant's z, the
+/// residuals never below tolerance, as the paper's mu = 0.15 case at large flap
+/// angles) is measured after settle.max_revolutions as the mean of the last
+/// settle.average_revolutions: the exact z for an even window, so T and the optimum are
+/// the plant's; with the fallback off the controller waits for ever.
+#[test]
+fn a_response_that_never_settles_is_measured_by_its_mean() {
+    let plant = Plant::random(21, 12, 8, 5e-3);
+    let cycle = |rig: &mut Rig| {
+        let transient = rig.changed_at == Some(rig.rev);
+        let mut h = rig.plant.message(rig.rev, &rig.u, false, transient);
+        let sign = if rig.rev % 2 == 0 { 1.0 } else { -1.0 };
+        let per = 2 * NB as usize + 1;
+        for load in 0..6 {
+            h.hub_cos[load * per + NB as usize] += sign * 1e-4 * h.force_scale;
+        }
+        let (cmd, _) = rig.ctrl.on_harmonics(&h).unwrap();
+        rig.u = cmd
+            .cos_rad
+            .iter()
+            .zip(&cmd.sin_rad)
+            .flat_map(|(&c, &s)| [c, s])
+            .collect();
+        rig.rev += 1;
+    };
+    let mut off = Rig::new(plant.clone(), loose_limits());
+    for _ in 0..200 {
+        cycle(&mut off);
+    }
+    assert!(off.ctrl.baseline_z().is_none());
+    assert_eq!(off.ctrl.unsettled_measurements(), 0);
+
+    let (max_revs, average) = (12_u32, 4_u32);
+    let mut rig = Rig::new(
+        plant.clone(),
+        ControllerParams {
+            settle_max_revs: max_revs,
+            settle_average_revs: average,
+            ..loose_limits()
+        },
+    );
+    for _ in 0..max_revs - 1 {
+        cycle(&mut rig);
+    }
+    assert!(rig.ctrl.baseline_z().is_none(), "measured before max_revs");
+    cycle(&mut rig);
+    let z0 = rig.ctrl.baseline_z().expect("measured at max_revs");
+    let err = (DVector::from_column_slice(z0) - &plant.z0).amax();
+    assert!(err < 1e-15, "baseline off the cycle's mean by {err}");
+    for _ in 0..400 {
+        if rig.ctrl.converged() {
+            break;
+        }
+        cycle(&mut rig);
+    }
+    assert!(rig.ctrl.converged(), "phase {:?}", rig.ctrl.phase());
+    assert!((rig.ctrl.transfer_matrix().unwrap() - &plant.t).amax() < 1e-12);
+    let u_ls = least_squares(&plant);
+    assert!((DVector::from_column_slice(rig.ctrl.u()) - u_ls).amax() < 1e-9);
+    // Baseline, 8 perturbations, the step and its check: every one unsettled.
+    assert!(rig.ctrl.unsettled_measurements() >= 10);
+}
+
 #[test]
 fn identical_inputs_give_identical_bits() {
     let params = ControllerParams {
