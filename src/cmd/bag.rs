@@ -12,8 +12,8 @@ pub enum BagCmd {
     /// Republish a bag onto its topics with the recorded (sim) timing.
     Play {
         bag: PathBuf,
-        /// Times real time; 0 for as fast as possible.
-        #[arg(long, default_value_t = 1.0)]
+        /// Times real time, from 0.001 to 1000; 0 for as fast as possible.
+        #[arg(long, default_value_t = 1.0, value_parser = parse_rate, allow_negative_numbers = true)]
         rate: f64,
         /// Only these topics (absolute names, e.g. /rotor/revolution).
         #[arg(long, num_args = 1..)]
@@ -32,6 +32,22 @@ pub enum BagCmd {
         #[arg(long, default_value_t = 3600.0)]
         max: f64,
     },
+}
+
+/// `--rate`: 0 (as fast as possible) or 0.001 to 1000 times real time. Outside that the
+/// waits between messages overflow (1e-30) or mean nothing (NaN, negative).
+fn parse_rate(s: &str) -> Result<f64, String> {
+    let r: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number"))?;
+    if r == 0.0 || (1e-3..=1e3).contains(&r) {
+        Ok(r)
+    } else {
+        Err(format!(
+            "{s} is outside 0.001 to 1000 (or 0 for as fast as possible)"
+        ))
+    }
 }
 
 /// Run one `acf bag` subcommand.

@@ -39,6 +39,12 @@ pub struct Flags {
 /// Load the case, fly it, write the outputs; exit 2 on bad parameters, 1 if the run
 /// or its outputs failed.
 pub fn run(a: Flags) -> ExitCode {
+    if !a.in_process {
+        if let Err(e) = acf_ros::node::domain_id() {
+            eprintln!("acf run: {e}");
+            return ExitCode::from(2);
+        }
+    }
     if !a.in_process && !a.no_netns {
         if let Some(code) = reexec_in_netns("acf run") {
             return code;

@@ -123,18 +123,40 @@ pub struct NodeHandle {
     spinning: bool,
 }
 
-/// The DDS domain from ROS_DOMAIN_ID (0 by default, as ROS 2).
-pub fn domain_id() -> u16 {
-    std::env::var("ROS_DOMAIN_ID")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(0)
+/// Largest domain id ROS 2 accepts: above it the RTPS port numbers (7400 + 250 d + ...)
+/// leave the 16-bit port range.
+pub const MAX_DOMAIN_ID: u16 = 232;
+
+/// The DDS domain of a ROS_DOMAIN_ID value: unset or empty is domain 0, as in ROS 2;
+/// anything but an integer 0..=232 is an error naming the value (a typo must not
+/// silently join domain 0 and another loop there).
+pub fn parse_domain_id(value: Option<&str>) -> Result<u16, String> {
+    let Some(v) = value.map(str::trim).filter(|v| !v.is_empty()) else {
+        return Ok(0);
+    };
+    match v.parse::<u16>() {
+        Ok(d) if d <= MAX_DOMAIN_ID => Ok(d),
+        _ => Err(format!(
+            "ROS_DOMAIN_ID={v:?} is not a DDS domain id (an integer from 0 to {MAX_DOMAIN_ID})"
+        )),
+    }
+}
+
+/// The DDS domain from the ROS_DOMAIN_ID environment variable ([`parse_domain_id`]).
+pub fn domain_id() -> Result<u16, String> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Ok(v) => parse_domain_id(Some(&v)),
+        Err(std::env::VarError::NotPresent) => Ok(0),
+        Err(std::env::VarError::NotUnicode(v)) => Err(format!(
+            "ROS_DOMAIN_ID={v:?} is not a DDS domain id (an integer from 0 to {MAX_DOMAIN_ID})"
+        )),
+    }
 }
 
 /// A DDS context; inside the private namespace (or with ACF_LOOPBACK_ONLY set) bound
 /// to loopback only.
 pub fn context() -> Result<Context, String> {
-    let mut b = DomainParticipantBuilder::new(domain_id());
+    let mut b = DomainParticipantBuilder::new(domain_id()?);
     if crate::netns::inside() || std::env::var_os("ACF_LOOPBACK_ONLY").is_some() {
         b = b.with_only_networks([std::net::IpAddr::from([127, 0, 0, 1])]);
     }
@@ -318,4 +340,21 @@ pub fn subscription<T: DeserializeOwned + 'static>(
     let t = topic(node, full, spec)?;
     node.create_subscription(&t, None)
         .map_err(|e| format!("cannot subscribe {full}: {e:?}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn domain_ids_of_ros_2_are_taken_others_refused() {
+        assert_eq!(parse_domain_id(None), Ok(0));
+        assert_eq!(parse_domain_id(Some("")), Ok(0));
+        assert_eq!(parse_domain_id(Some(" 7 ")), Ok(7));
+        assert_eq!(parse_domain_id(Some("232")), Ok(232));
+        for bad in ["abc", "-1", "233", "300", "1.5", "65536"] {
+            let e = parse_domain_id(Some(bad)).unwrap_err();
+            assert!(e.contains("ROS_DOMAIN_ID") && e.contains(bad), "{e}");
+        }
+    }
 }
