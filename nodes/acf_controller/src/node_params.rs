@@ -17,6 +17,7 @@ fn table() -> Table<ControllerParams> {
     let mut t = Table::new(ControllerParams::default());
     t.map("harmonics", |c| c.harmonics.iter().map(|h| *h as i64).collect::<Vec<i64>>(), |c, v: Vec<i64>| c.harmonics = v.iter().map(|h| *h as u32).collect(), "flap harmonics n controlled, per rev (paper: 2..5)")
         .array_len(1, 12)
+        .check("each harmonic once", acf_common::params::each_once)
         .check("harmonics from 1 to 50", |v| match v {
             ParamValue::IntegerArray(a) if a.iter().all(|h| (1..=50).contains(h)) => Ok(()),
             _ => Err("each harmonic must be between 1 and 50".into()),

@@ -170,6 +170,21 @@ impl fmt::Display for Constraint {
     }
 }
 
+/// A custom check for integer arrays whose entries name things (harmonics): no value
+/// twice, the second occurrence named by index.
+pub fn each_once(v: &ParamValue) -> Result<(), String> {
+    if let ParamValue::IntegerArray(a) = v {
+        for (i, x) in a.iter().enumerate() {
+            if let Some(first) = a[..i].iter().position(|y| y == x) {
+                return Err(format!(
+                    "element {i} ({x}) repeats element {first}: each value once"
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A parameter declaration. The type is that of `default`.
 ///
 /// ```

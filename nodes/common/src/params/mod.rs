@@ -31,7 +31,7 @@ mod table;
 mod value;
 mod yaml;
 
-pub use decl::{Constraint, ParamDecl};
+pub use decl::{each_once, Constraint, ParamDecl};
 pub use error::{ParamError, ParamErrors};
 pub use file::{collect_entries, node_key_matches, ParamsFile};
 pub use origin::{Origin, ParamEntry, Position};

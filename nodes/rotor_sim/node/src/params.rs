@@ -217,9 +217,9 @@ fn table() -> Table<Target> {
     t.double("flap.chord_ratio", |c| &mut c.cfg.flap.chord_ratio, "flap chord c_cs/c_b (Table 1: 0.25)").range(0.01, 0.6);
     t.double("flap.mass_ratio", |c| &mut c.cfg.flap.mass_ratio, "flap mass per length / m (assumed: the aft 25% of the section is ~10% of its area, built at about half the blade's mean density)").range(0.0, 1.0);
     t.count("flap.blend_steps", |c| &mut c.cfg.flap.blend_steps, "azimuth steps over which a change of flap harmonics is blended").int_range(0, 360);
-    t.value("flap.harmonics", |c| &mut c.raw.flap_harmonics, "open-loop flap harmonics n, per rev");
-    t.value(FLAP_COS, |c| &mut c.raw.flap_cos_deg, "open-loop flap cosine amplitudes, deg");
-    t.value("flap.sin_deg", |c| &mut c.raw.flap_sin_deg, "open-loop flap sine amplitudes, deg");
+    t.value("flap.harmonics", |c| &mut c.raw.flap_harmonics, "open-loop flap harmonics n, per rev").int_range(1, 50).check("each harmonic once", acf_common::params::each_once);
+    t.value(FLAP_COS, |c| &mut c.raw.flap_cos_deg, "open-loop flap cosine amplitudes, deg").range(-45.0, 45.0);
+    t.value("flap.sin_deg", |c| &mut c.raw.flap_sin_deg, "open-loop flap sine amplitudes, deg").range(-45.0, 45.0);
     t.double("flight.advance_ratio", |c| &mut c.cfg.flight.advance_ratio, "advance ratio mu").range(0.0, 0.5);
     t.double("flight.weight_coefficient", |c| &mut c.cfg.flight.weight_coefficient, "weight coefficient C_W (Table 1: 0.00515)").range(0.0, 0.03);
     t.double("flight.x_fc", |c| &mut c.cfg.flight.x_fc, "fuselage c.g. aft of the hub X_FC/R (Table 1: 0)").range(-2.0, 2.0);
@@ -262,7 +262,7 @@ fn table() -> Table<Target> {
     t.double("trim.tolerance", |c| &mut c.cfg.trim.tolerance, "trim residual tolerance, relative to W and W R").range(1e-10, 1e-1);
     t.degrees("trim.jacobian_step_deg", |c| &mut c.cfg.trim.jacobian_step, "finite-difference step of the trim Jacobian, deg").range(1e-4, 2.0);
     t.degrees("trim.max_update_deg", |c| &mut c.cfg.trim.max_update, "largest trim change per revolution, deg").range(0.01, 20.0);
-    t.map("trim.initial_deg", |c| c.cfg.trim.initial.map(|q| q.map(f64::to_degrees).to_vec()).unwrap_or_default(), |c, v: Vec<f64>| c.cfg.trim.initial = (v.len() == 6).then(|| [deg(v[0]), deg(v[1]), deg(v[2]), deg(v[3]), deg(v[4]), deg(v[5])]), "initial trim [alpha_R, theta_0, theta_1c, theta_1s, theta_p, phi_R], deg (empty: estimate)").array_len(0, 6) .check("empty or 6 values", |v| match v.array_len() { Some(0) | Some(6) => Ok(()), Some(n) => Err(format!("has {n} values; give none or all 6")), None => Ok(()), });
+    t.map("trim.initial_deg", |c| c.cfg.trim.initial.map(|q| q.map(f64::to_degrees).to_vec()).unwrap_or_default(), |c, v: Vec<f64>| c.cfg.trim.initial = (v.len() == 6).then(|| [deg(v[0]), deg(v[1]), deg(v[2]), deg(v[3]), deg(v[4]), deg(v[5])]), "initial trim [alpha_R, theta_0, theta_1c, theta_1s, theta_p, phi_R], deg (empty: estimate)").array_len(0, 6).range(-45.0, 45.0) .check("empty or 6 values", |v| match v.array_len() { Some(0) | Some(6) => Ok(()), Some(n) => Err(format!("has {n} values; give none or all 6")), None => Ok(()), });
     t.count("solver.steps_per_rev", |c| &mut c.cfg.solver.steps_per_rev, "azimuth steps per revolution (1 deg or finer)").int_range(360, 7200);
     t.flag("solver.periodic_shooting", |c| &mut c.cfg.solver.periodic_shooting, "chord-Newton correction towards the periodic response at revolution boundaries");
     t.choice(SOLVER_METHOD, |c| &mut c.cfg.solver.method, SOLVER_METHODS, "blade response per revolution: time_domain (RK4 with periodic shooting, paper section 4.3) or harmonic_balance (the periodic response by Fourier collocation, section 3.3; quasisteady aerodynamics, any inflow model; a new flap command is taken at the revolution boundary without flap.blend_steps)");

@@ -1,0 +1,73 @@
+# expect: line 34 key flap.harmonics "element 0 (-7)"
+# open-loop flap harmonics out of range (they used to be clamped silently)
+rotor_sim:
+  ros__parameters:
+    rotor:                        # Table 1, "Rotor Data" (nondimensional on m, Omega, R)
+      blades: 4                   # n_b
+      lock_number: 5.5            # gamma
+      solidity: 0.07              # sigma
+      chord: 0.055                # c_b / R
+      lift_slope: 6.283185307179586   # a = 2 pi
+      cd0: 0.01                   # Table 1, "Helicopter Data"
+      ei_flap: 0.0106             # EI_y / (m Omega^2 R^4)
+      ei_lag: 0.0301              # EI_z / (m Omega^2 R^4)
+      gj: 0.001473                # GJ / (m Omega^2 R^4)
+      km1: 0.0                    # k_m1 / R
+      km2: 0.02                   # k_m2 / R
+      ka_over_km_sq: 2.0415       # (k_A / k_m)^2
+      precone_deg: 0.0            # beta_p
+      twist_deg: 0.0              # Table 1 lists no twist
+      cg_offset: 0.0              # x_I / c: not in Table 1; c.g. on the elastic axis assumed
+      ac_offset: 0.0              # x_A / c: not in Table 1; elastic axis at the quarter chord assumed
+    blade:
+      model: rigid                # spring-restrained rigid blade matched to the Table 1 frequencies
+      damping_ratio: [0.0, 0.0, 0.0]  # no structural damping: Table 1 gives none
+    aero:
+      model: quasisteady          # Theodorsen, C(k) = 1 (paper section 3.2)
+      flap_correction: 0.6        # C_f, Table 1 "Flap Data"
+    flap:                         # Table 1, "Flap Data" (servo flap)
+      center: 0.75                # x_cs = 0.75 L_b
+      span: 0.12                  # L_cs = 0.12 L_b
+      chord_ratio: 0.25           # c_cs = c_b / 4
+      mass_ratio: 0.05            # assumed: aft 25% of a NACA 0012 section is ~10% of its area, at ~half the mean density
+      blend_steps: 10             # 10 deg of azimuth to blend a change of flap harmonics
+      harmonics: [-7, 2000000000000]
+    flight:                       # Table 1, "Helicopter Data"
+      advance_ratio: 0.30
+      weight_coefficient: 0.00515 # C_W
+      x_fc: 0.0                   # X_FC / R
+      z_fc: 0.5                   # Z_FC / R
+      x_fa: 0.0                   # X_FA / R
+      z_fa: 0.25                  # Z_FA / R
+      flat_plate_area: 0.01       # f / (pi R^2): assumed (not in Table 1), a clean-helicopter value
+    inflow:
+      model: uniform              # Glauert's momentum inflow
+    trim:
+      mode: propulsive            # the six unknowns of eq. 4
+      tolerance: 1.0e-5           # relative to W and W R
+    solver:
+      steps_per_rev: 360          # 1 deg azimuth step
+    scaling:                      # SI output only; the physics is nondimensional
+      radius_m: 4.91              # Bo105, Padfield (2007) Table 4.1
+      rotor_speed_rad_s: 44.4     # Bo105, Padfield (2007) Table 4.1
+      air_density_kg_m3: 1.225    # ISA sea level
+      speed_of_sound_m_s: 340.3   # ISA sea level
+      blade_mass_per_length_kg_m: 0.0   # 0: from the Lock number, m = 3 rho a c / gamma
+hub_analyzer:
+  ros__parameters:
+    hub_max_harmonic: 0           # 0: 2 Nb
+    root_harmonic_min: 1
+    root_harmonic_max: 0          # 0: Nb + 1
+acf_controller:
+  ros__parameters:
+    harmonics: [2, 3]       # paper section 5: flap harmonics 2..5/rev
+    weights:
+      z: 1.0                      # W_z on the nondimensional 4/rev hub loads
+      u: 1.0e-9                   # W_u only so that D of eq. 19 stays invertible (design card: 0)
+      du: 0.0                     # W_du
+    identification:
+      mode: once                  # T by finite differences about the baseline
+      step_deg: 1.0
+    limits:
+      delta_max_deg: 20.0         # above the paper's largest flap angle (about 15 deg, RFA at mu = 0.15)
+      delta_rate_max: 2.0         # rad per rad of azimuth (x Omega = 89 rad/s here)
