@@ -6,6 +6,19 @@ use serde_json::{json, Map, Value};
 
 const LOADS: [&str; 6] = ["fhx", "fhy", "fhz", "mhx", "mhy", "mhz"];
 
+/// Write summary.json whole or not at all: into `summary.json.partial`, then renamed,
+/// so a full disk leaves no empty or cut summary beside the bag (the partial file is
+/// removed). The error names the file.
+pub fn write_summary(path: &std::path::Path, s: &Value) -> Result<(), String> {
+    let text = serde_json::to_string_pretty(s).map_err(|e| format!("{}: {e}", path.display()))?;
+    let tmp = path.with_extension("json.partial");
+    let written = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path));
+    written.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("cannot write {}: {e}", path.display())
+    })
+}
+
 /// Nb/rev amplitude of each hub load from z = [c, s] pairs.
 pub fn amplitudes(z: &[f64]) -> [f64; 6] {
     let mut a = [f64::NAN; 6];
@@ -360,4 +373,28 @@ pub fn table(s: &Value) -> String {
         }
     ));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A summary that cannot be written leaves nothing behind: no empty summary.json
+    /// (a full disk fails the same way, at the write of the partial file).
+    #[test]
+    fn a_failed_summary_write_leaves_no_file() {
+        let dir = std::env::temp_dir().join(format!("acf-summary-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("summary.json.partial")).unwrap();
+        let path = dir.join("summary.json");
+        let e = write_summary(&path, &json!({"status": "ok"})).unwrap_err();
+        assert!(e.contains("summary.json"), "{e}");
+        assert!(!path.exists());
+        std::fs::remove_dir_all(dir.join("summary.json.partial")).unwrap();
+        write_summary(&path, &json!({"status": "ok"})).unwrap();
+        let back: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        assert_eq!(back["status"], "ok");
+        assert!(!dir.join("summary.json.partial").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

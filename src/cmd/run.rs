@@ -4,7 +4,7 @@
 use super::{parse_overrides, reexec_in_netns};
 use acf::case::{load_case, Case};
 use acf::record::{MessageRecord, RevolutionRecord};
-use acf::summary::{git_commit, summary_json, table};
+use acf::summary::{git_commit, summary_json, table, write_summary};
 use acf_common::ParamValue;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -205,12 +205,12 @@ fn fly_over_dds(
 fn write_outputs(case: &Case, dir: &Path, rec: &MessageRecord, wall_time_s: f64) -> ExitCode {
     let s = summary_json(case, rec, wall_time_s, &git_commit());
     let path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&s).unwrap_or_default();
-    if let Err(e) = std::fs::write(&path, text) {
-        eprintln!("acf run: cannot write {}: {e}", path.display());
+    // The table first: on a full disk it is all the run can still show.
+    print!("{}", table(&s));
+    if let Err(e) = write_summary(&path, &s) {
+        eprintln!("acf run: {e}");
         return ExitCode::from(1);
     }
-    print!("{}", table(&s));
     let (plots, plot_errors) = acf::plots::write_plots(dir, &case.name, rec);
     for e in plot_errors {
         eprintln!("acf run: plot not written: {e}");
