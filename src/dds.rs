@@ -381,6 +381,10 @@ pub fn run_dds(
         record
             .error
             .get_or_insert(format!("rotor_sim stopped (exit {rotor_code:?}): {why}"));
+    } else if record.error.is_none() {
+        // rotor_sim ends cleanly at run.max_revolutions whether or not the controller
+        // had finished: the launcher judges, as the in-process loop does.
+        record.error = record.stopped_before_hold(case.run.max_revolutions);
     }
     Ok(DdsRun {
         record,

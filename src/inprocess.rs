@@ -132,14 +132,7 @@ pub fn run_closed_loop_into(
     match end {
         Ok(Finish::Hold { .. }) => {}
         Ok(Finish::MaxRevolutions) => {
-            let phase = rec
-                .last_status()
-                .map(|s| s.phase.clone())
-                .unwrap_or_default();
-            rec.error = Some(format!(
-                "stopped after run.max_revolutions = {} revolutions before the controller converged (phase {phase})",
-                case.run.max_revolutions
-            ));
+            rec.error = rec.stopped_before_hold(case.run.max_revolutions);
         }
         Err(e) => rec.error = Some(e.to_string()),
     }

@@ -202,6 +202,23 @@ impl MessageRecord {
         self.last_status().is_some_and(|s| s.converged)
     }
 
+    /// Why a run that flew all `max_revolutions` is not a result: the controller had
+    /// not ended its steps (converged, saturated or out of steps); None when it had (a
+    /// run flown on after the hold, `lockstep.stop_on_hold: false`). The same for the
+    /// in-process and the DDS loop, so both give the same status and exit code.
+    pub fn stopped_before_hold(&self, max_revolutions: u64) -> Option<String> {
+        let phase = self
+            .last_status()
+            .map(|s| s.phase.clone())
+            .unwrap_or_default();
+        let held = matches!(phase.as_str(), "converged" | "saturated" | "hold");
+        (!held).then(|| {
+            format!(
+                "stopped after run.max_revolutions = {max_revolutions} revolutions before the controller converged (phase {phase})"
+            )
+        })
+    }
+
     /// Controller steps.
     pub fn steps(&self) -> u32 {
         self.last_status().map(|s| s.step).unwrap_or(0)

@@ -92,6 +92,38 @@ fn dds_loop_scenarios() {
     assert!(revs > 20);
     python_check(&run_dds, revs);
 
+    // 1b. Stopped by run.max_revolutions before the controller finished: exit 1 and the
+    //     same status over DDS as in one process (over DDS rotor_sim ends cleanly at the
+    //     cap, and the run used to say "ok" with exit 0).
+    let mut stopped = Vec::new();
+    for (name, in_process) in [("cap-dds", false), ("cap-inprocess", true)] {
+        let d = out_dir(name);
+        let mut cmd = Command::new(ACF);
+        cmd.args([
+            "run",
+            &params(),
+            "--quiet",
+            "-p",
+            "rotor_sim:run.max_revolutions:=12",
+        ]);
+        if in_process {
+            cmd.arg("--in-process");
+        }
+        let st = cmd.arg("--out-dir").arg(&d).status().unwrap();
+        assert_eq!(st.code(), Some(1), "{name}: exit {st}");
+        let s = summary(&only_run_dir(&d));
+        let status = s["status"].as_str().unwrap().to_string();
+        assert!(
+            status.starts_with("stopped after run.max_revolutions = 12"),
+            "{name}: {status}"
+        );
+        stopped.push(status);
+    }
+    assert_eq!(
+        stopped[0], stopped[1],
+        "DDS and in-process stop differently"
+    );
+
     // 2. Malformed commands from a foreign node are rejected and logged; the loop goes
     //    on with the controller's commands to the same result.
     let d_fault = out_dir("fault");
