@@ -415,12 +415,33 @@ fn start_nodes(
             }
         }
         cmd.stdin(Stdio::null()).stdout(log).stderr(log2);
+        die_with_parent(&mut cmd);
         let child = cmd
             .spawn()
             .map_err(|e| format!("cannot start {node}: {e}"))?;
         children.push((node.to_string(), child));
     }
     Ok(children)
+}
+
+/// The node gets SIGTERM when the launcher's thread that started it dies (however it
+/// dies, kill -9 included): no node outlives its run to hold DDS sockets and CPU.
+fn die_with_parent(cmd: &mut Command) {
+    use std::os::unix::process::CommandExt;
+    let parent = std::process::id() as libc::pid_t;
+    // SAFETY: prctl and getppid are async-signal-safe; the closure only reads a copy.
+    unsafe {
+        cmd.pre_exec(move || {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) == -1 {
+                return Err(std::io::Error::last_os_error());
+            }
+            // The launcher died between fork and prctl: no signal will come.
+            if libc::getppid() != parent {
+                return Err(std::io::Error::other("the launcher exited"));
+            }
+            Ok(())
+        });
+    }
 }
 
 /// Show the recorder's progress until rotor_sim exits: its exit code, or Err when

@@ -212,6 +212,63 @@ fn dds_loop_scenarios() {
     assert!(n > 0, "no revolutions in the bag");
     python_check(&run_kill, n);
 
+    // 3b. kill -9 of the launcher that started the nodes (the one inside the namespace)
+    //     takes its nodes with it (parent-death signal): none is left running.
+    let d_orphan = out_dir("orphan");
+    let mut child = Command::new(ACF)
+        .args([
+            "run",
+            &params(),
+            "--quiet",
+            "-p",
+            "rotor_sim:run.realtime:=true",
+        ])
+        .arg("--out-dir")
+        .arg(&d_orphan)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    let node_pids = || {
+        ["hub_analyzer", "acf_controller", "rotor_sim"]
+            .map(|n| descendant_running(child.id(), &Path::new(ACF).with_file_name(n)))
+    };
+    while node_pids().iter().any(Option::is_none) && t0.elapsed() < Duration::from_secs(20) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let nodes: Vec<u32> = node_pids()
+        .iter()
+        .map(|p| p.expect("node not started"))
+        .collect();
+    let inner = descendant_running(child.id(), Path::new(ACF)).expect("inner acf run");
+    let k = Command::new("kill")
+        .args(["-9", &inner.to_string()])
+        .status()
+        .unwrap();
+    assert!(k.success(), "kill -9 {inner} failed");
+    let alive = |pid: u32| {
+        std::fs::read_to_string(format!("/proc/{pid}/stat"))
+            .map(|s| {
+                !s.rsplit(')')
+                    .next()
+                    .unwrap_or("")
+                    .trim_start()
+                    .starts_with('Z')
+            })
+            .unwrap_or(false)
+    };
+    let t1 = Instant::now();
+    while nodes.iter().any(|&p| alive(p)) && t1.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let left: Vec<u32> = nodes.iter().copied().filter(|&p| alive(p)).collect();
+    for &p in &left {
+        let _ = Command::new("kill").args(["-9", &p.to_string()]).status();
+    }
+    let _ = child.wait();
+    assert!(left.is_empty(), "nodes {left:?} outlived their launcher");
+
     // 5. Playing the DDS bag's RevolutionSamples while the analyser runs, and recording:
     //    the new recording's harmonics equal the original bag's, bit for bit.
     let d_play = out_dir("replay");
