@@ -54,6 +54,7 @@ rotor_sim:
       flat_plate_area: 0.01       # f / (pi R^2): assumed (not in Table 1), a clean-helicopter value
     inflow:
       model: free_wake            # paper section 2: free wake, eq. 1 and eq. 6
+      relaxation: 0.3             # below the default 0.7: with C(k) = 1 the circulation loop's gain at the close BVI passages is about -2 to -4, and relaxation w flips (period 2) for gains below 1 - 2/w (-1.9 at 0.7; measured: 0.7 cycles for ever, 0.5 wanders, 0.4 and 0.3 settle; README, "Where the model stands")
       wake:                       # resolution: the defaults, stated
         step_deg: 5.0             # azimuth and age step (paper: 5 deg or finer)
         turns: 3.0                # tip-vortex length, revolutions of age

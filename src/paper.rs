@@ -364,16 +364,20 @@ pub fn claims() -> Vec<Claim> {
         .push(Requirement::NotSaturated("paper_mu015_rfa"));
     out.push(peak);
     for (aero, id, c015, c030) in AEROS {
-        out.push(claim(
+        let mut c = claim(
             &format!("5-{id}"),
-            &format!("peak flap angle mu 0.15 / mu 0.30, {aero}"),
+            &format!("peak flap angle mu 0.15 / mu 0.30, {aero} (mu 0.30 not saturated)"),
             "section 6.1",
             None,
             "larger flap deflections at mu 0.15",
             "",
             Ratio(PeakFlap, c015, c030),
             Target::Above(1.0),
-        ));
+        );
+        // Two flaps held at the same limit say nothing of which case needs more; a
+        // saturated mu 0.15 case against an unsaturated mu 0.30 one still does.
+        c.requires.push(Requirement::NotSaturated(c030));
+        out.push(c);
     }
     for (aero, id, c015, c030) in AEROS {
         out.push(claim(

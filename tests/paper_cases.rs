@@ -26,14 +26,9 @@ struct Known {
     why: &'static str,
 }
 
-/// As measured by `acf paper --workers 2` (the README's results table). NaN: the value
-/// comes from a case stopped before it finished, so it is not a result to hold.
+/// As measured by `acf paper --workers 2` (the README's results table). A NaN value is
+/// not compared (for a value from a case stopped before it finished).
 const KNOWN: &[Known] = &[
-    Known {
-        id: "1-qs",
-        measured: f64::NAN,
-        why: "paper_mu015_qs: the closed loop does not finish within run.max_revolutions",
-    },
     Known {
         id: "2-rfa",
         measured: 89.63,
@@ -41,8 +36,8 @@ const KNOWN: &[Known] = &[
     },
     Known {
         id: "3-mu015",
-        measured: 0.913,
-        why: "baseline FHZ RFA/QS at mu 0.15 below the paper's ~1.5: the unconverged mu 0.15 wake",
+        measured: 0.935,
+        why: "baseline FHZ RFA/QS at mu 0.15 below the paper's ~1.5 (not resolution: 2-4%)",
     },
     Known {
         id: "4",
@@ -51,13 +46,13 @@ const KNOWN: &[Known] = &[
     },
     Known {
         id: "5-qs",
-        measured: f64::NAN,
-        why: "needs paper_mu015_qs, which does not finish",
+        measured: 1.0,
+        why: "both QS cases end at the 20 deg limit, so which needs more flap is not shown",
     },
     Known {
         id: "6-qs",
-        measured: f64::NAN,
-        why: "needs paper_mu015_qs, which does not finish",
+        measured: 2.28,
+        why: "flap power ratio mu 0.15/0.30 below the paper's ~10 (5-20 accepted)",
     },
     Known {
         id: "6-rfa",
@@ -66,8 +61,8 @@ const KNOWN: &[Known] = &[
     },
     Known {
         id: "9-paper_mu015_qs",
-        measured: f64::NAN,
-        why: "the closed loop does not finish within run.max_revolutions",
+        measured: 0.18,
+        why: "ends saturated, so the controller's status is not converged",
     },
     Known {
         id: "9-paper_mu015_rfa",
