@@ -126,12 +126,11 @@ impl MessageRecord {
     /// (`settle.max_revolutions`): revolutions after which the commanded u changed
     /// while their residuals were unsettled.
     pub fn unsettled_measurements(&self, p: &acf_controller::ControllerParams) -> u32 {
-        let u = |s: &ControllerStatus| (s.cos_rad.clone(), s.sin_rad.clone());
         self.statuses
             .iter()
             .zip(self.statuses.iter().skip(1))
             .filter(|((_, a), (k, b))| {
-                u(a) != u(b)
+                (a.cos_rad != b.cos_rad || a.sin_rad != b.sin_rad)
                     && self
                         .harmonics
                         .get(k)

@@ -4,7 +4,9 @@ use crate::case::{resolved_json, Case};
 use crate::record::MessageRecord;
 use serde_json::{json, Map, Value};
 
-const LOADS: [&str; 6] = ["fhx", "fhy", "fhz", "mhx", "mhy", "mhz"];
+/// The fixed-frame hub loads in z's order (and `RevolutionResult::hub`'s), as named in
+/// summary.json.
+pub const LOADS: [&str; 6] = ["fhx", "fhy", "fhz", "mhx", "mhy", "mhz"];
 
 /// Write summary.json whole or not at all: into `summary.json.partial`, then renamed,
 /// so a full disk leaves no empty or cut summary beside the bag (the partial file is
@@ -30,7 +32,8 @@ pub fn amplitudes(z: &[f64]) -> [f64; 6] {
     a
 }
 
-fn loads_json(a: &[f64; 6]) -> Value {
+/// The six loads as a JSON object keyed by [`LOADS`].
+pub fn loads_json(a: &[f64; 6]) -> Value {
     let mut m = Map::new();
     for (k, v) in LOADS.iter().zip(a) {
         m.insert(k.to_string(), json!(v));

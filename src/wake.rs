@@ -6,6 +6,7 @@
 
 use crate::case::Case;
 use crate::plots::{disk_map, equal_aspect_chart, line_plot, render, Series};
+use crate::summary::{loads_json, LOADS};
 use hub_analyzer::fourier::harmonics;
 use indicatif::{ProgressBar, ProgressStyle};
 use rotor_sim::config::{InflowModel, RotorConfig};
@@ -18,9 +19,6 @@ use std::path::{Path, PathBuf};
 
 /// Periodicity tolerance of the trimmed response, as the controller's default.
 const PERIODIC_TOL: f64 = 1e-6;
-
-/// The fixed-frame hub loads in `RevolutionResult::hub` order (summary.json's names).
-const HUB_LOADS: [&str; 6] = ["fhx", "fhy", "fhz", "mhx", "mhy", "mhz"];
 
 /// Lowest harmonic counted as BVI content of the tip lift, per rev: above the Nb/rev
 /// and 2 Nb/rev content that uniform inflow already has for four blades.
@@ -451,15 +449,6 @@ fn wake_json(
     })
 }
 
-fn loads_json(a: &[f64; 6]) -> serde_json::Value {
-    let m: serde_json::Map<String, serde_json::Value> = HUB_LOADS
-        .iter()
-        .zip(a)
-        .map(|(k, v)| (k.to_string(), json!(v)))
-        .collect();
-    serde_json::Value::Object(m)
-}
-
 /// The printed table: convergence, resolution, inflow against momentum theory and
 /// Drees, the tip lift's BVI content and the closest blade-vortex approach.
 fn wake_table(name: &str, fw: &Trimmed, wake: &FreeWake, a: &Analysis, path: &Path) -> String {
@@ -512,7 +501,7 @@ fn wake_table(name: &str, fw: &Trimmed, wake: &FreeWake, a: &Analysis, path: &Pa
         "{}/rev hub loads     free wake   uniform\n",
         fw.last.root.len()
     ));
-    for (k, name) in HUB_LOADS.iter().enumerate() {
+    for (k, name) in LOADS.iter().enumerate() {
         text.push_str(&format!(
             "  {:<16}  {:9.3e}   {:9.3e}\n",
             name.to_uppercase(),
