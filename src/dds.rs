@@ -137,6 +137,10 @@ fn drain<T: serde::Serialize + DeserializeOwned + 'static>(
     n
 }
 
+/// The recorder's enclave under DDS Security (acf::keystore): it reads every topic and
+/// may write none of the loop's.
+pub const RECORDER_ENCLAVE: &str = "/acf/recorder";
+
 /// A running recorder.
 pub struct Recorder {
     stop: Arc<AtomicBool>,
@@ -379,7 +383,7 @@ impl Recorder {
     /// messages of whom `accept` says (`Pending` until the launcher sets the loop's
     /// participants in `shared`).
     pub fn start(mut writer: BagWriter, w_z: f64, accept: Accept) -> Result<Recorder, String> {
-        let ctx = acf_ros::node::context()?;
+        let ctx = acf_ros::node::context_in(Some(RECORDER_ENCLAVE))?;
         let mut node = ctx
             .new_node(
                 NodeName::new("/", "acf_recorder").map_err(|e| format!("{e:?}"))?,
@@ -387,10 +391,18 @@ impl Recorder {
             )
             .map_err(|e| format!("cannot create the recorder node: {e:?}"))?;
         let subs = Subscriptions::new(&mut node)?;
-        let spinner = node.spinner().map_err(|e| format!("{e:?}"))?;
-        std::thread::spawn(move || {
-            let _ = futures::executor::block_on(spinner.spin());
-        });
+        // The spinner adds a second /clock reader (of builtin_interfaces/Time) to this
+        // participant. Under DDS Security, RustDDS 0.15 then registers the writer's
+        // keys for only one of two readers of a topic in one participant and fails
+        // every /clock sample to both. The recorder needs no spinner (it serves no
+        // parameters and its graph entry comes from the context), so under security it
+        // goes without.
+        if acf_ros::security::settings(Some(RECORDER_ENCLAVE)).is_none() {
+            let spinner = node.spinner().map_err(|e| format!("{e:?}"))?;
+            std::thread::spawn(move || {
+                let _ = futures::executor::block_on(spinner.spin());
+            });
+        }
         let stop = Arc::new(AtomicBool::new(false));
         let shared = Arc::new(Mutex::new(Shared {
             record: MessageRecord::new(w_z),
@@ -547,6 +559,8 @@ fn start_nodes(
         let log2 = log.try_clone().map_err(|e| format!("{node}.log: {e}"))?;
         let mut cmd = Command::new(exe);
         cmd.arg("--ros-args").arg("--params-file").arg(params);
+        // Its keys and permissions when DDS Security is on (acf run --secure).
+        cmd.arg("--enclave").arg(format!("/acf/{node}"));
         for (n, k, v) in overrides {
             if n == node {
                 cmd.arg("-p").arg(format!("{k}:={v}"));

@@ -52,22 +52,47 @@ pub fn forged_harmonics(s: &RevolutionSamples) -> Vec<HubHarmonics> {
     vec![ahead, tripled]
 }
 
-/// Publish bad commands for every revolution seen, for `seconds`.
-pub fn run(seconds: f64) -> Result<u64, String> {
-    let ctx = acf_ros::node::context()?;
+/// What a fault run did.
+#[derive(Debug, Default)]
+pub struct FaultReport {
+    /// Messages published.
+    pub sent: u64,
+    /// RevolutionSamples heard from the loop.
+    pub heard: u64,
+    /// Of `sent`, those sent blind (no revolution heard): guesses of the next one.
+    pub blind: u64,
+    /// Writers DDS Security refused to create, with the reason.
+    pub refused_writers: Vec<String>,
+}
+
+/// Commands sent blind in one pass, for revolutions `0..BLIND_WINDOW` of a loop this
+/// node cannot hear (DDS Security keeps the revolutions from it).
+const BLIND_WINDOW: u64 = 400;
+
+/// Publish bad commands for every revolution seen, for `seconds`; when nothing is heard
+/// (a secured loop), a rogue command and a `hold` for each revolution number in turn.
+/// The participant is secured with `enclave` when ROS_SECURITY_ENABLE says so (a peer
+/// with valid certificates but not the controller's permissions).
+pub fn run(seconds: f64, enclave: Option<&str>) -> Result<FaultReport, String> {
+    let ctx = acf_ros::node::context_in(enclave)?;
     let mut node = ctx
         .new_node(
             NodeName::new("/", "acf_fault").map_err(|e| format!("{e:?}"))?,
             NodeOptions::new(),
         )
         .map_err(|e| format!("{e:?}"))?;
+    let mut report = FaultReport::default();
+    let mut refused = |topic: &str, e: String| {
+        report.refused_writers.push(format!("{topic}: {e}"));
+    };
     let publ =
-        acf_ros::node::publisher::<FlapCommand>(&mut node, "/acf/flap_command", &FLAP_COMMAND)?;
-    let publ_hh = acf_ros::node::publisher::<HubHarmonics>(
-        &mut node,
-        "/rotor/hub_harmonics",
-        &HUB_HARMONICS,
-    )?;
+        acf_ros::node::publisher::<FlapCommand>(&mut node, "/acf/flap_command", &FLAP_COMMAND)
+            .map_err(|e| refused("/acf/flap_command", e))
+            .ok();
+    let publ_hh =
+        acf_ros::node::publisher::<HubHarmonics>(&mut node, "/rotor/hub_harmonics", &HUB_HARMONICS)
+            .map_err(|e| refused("/rotor/hub_harmonics", e))
+            .ok();
     let sub = acf_ros::node::subscription::<RevolutionSamples>(
         &mut node,
         "/rotor/revolution",
@@ -78,21 +103,37 @@ pub fn run(seconds: f64) -> Result<u64, String> {
         let _ = futures::executor::block_on(spinner.spin());
     });
     let start = Instant::now();
-    let mut sent = 0;
+    let mut guess = 0u64;
     while start.elapsed().as_secs_f64() < seconds {
         match sub.take() {
             Ok(Some((s, _))) => {
-                for c in bad_commands(s.revolution + 1) {
-                    publ.publish(c).map_err(|e| format!("{e:?}"))?;
-                    sent += 1;
+                report.heard += 1;
+                if let Some(p) = &publ {
+                    for c in bad_commands(s.revolution + 1) {
+                        p.publish(c).map_err(|e| format!("{e:?}"))?;
+                        report.sent += 1;
+                    }
                 }
-                for h in forged_harmonics(&s) {
-                    publ_hh.publish(h).map_err(|e| format!("{e:?}"))?;
-                    sent += 1;
+                if let Some(p) = &publ_hh {
+                    for h in forged_harmonics(&s) {
+                        p.publish(h).map_err(|e| format!("{e:?}"))?;
+                        report.sent += 1;
+                    }
                 }
+            }
+            _ if report.heard == 0 && start.elapsed() > Duration::from_secs(1) => {
+                if let Some(p) = &publ {
+                    for c in bad_commands(guess).into_iter().take(2) {
+                        p.publish(c).map_err(|e| format!("{e:?}"))?;
+                        report.sent += 1;
+                        report.blind += 1;
+                    }
+                }
+                guess = (guess + 1) % BLIND_WINDOW;
+                std::thread::sleep(Duration::from_micros(500));
             }
             _ => std::thread::sleep(Duration::from_millis(1)),
         }
     }
-    Ok(sent)
+    Ok(report)
 }

@@ -10,6 +10,7 @@ pub mod dds;
 pub mod fault;
 pub mod inprocess;
 pub mod interrupt;
+pub mod keystore;
 pub mod modes;
 pub mod paper;
 pub mod play;

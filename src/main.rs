@@ -49,6 +49,11 @@ enum Cmd {
         #[command(subcommand)]
         cmd: cmd::bag::BagCmd,
     },
+    /// DDS Security keystores for `acf run --secure` (SROS2 layout).
+    Keystore {
+        #[command(subcommand)]
+        cmd: cmd::keystore::KeystoreCmd,
+    },
     /// Validate or show params files.
     Params {
         #[command(subcommand)]
@@ -67,6 +72,7 @@ fn main() -> ExitCode {
         Cmd::Sweep(flags) => cmd::sweep::run(flags),
         Cmd::Paper(flags) => cmd::paper::run(flags),
         Cmd::Bag { cmd } => cmd::bag::run(cmd),
+        Cmd::Keystore { cmd } => cmd::keystore::run(cmd),
         Cmd::Params { cmd } => cmd::params::run(cmd),
     }
 }

@@ -60,6 +60,8 @@ pub struct MessageRecord {
     /// Messages on the loop's topics from DDS participants other than the loop's
     /// nodes, by topic (over DDS; none in one process): ignored.
     pub foreign_messages: BTreeMap<String, u64>,
+    /// The loop ran under DDS Security (`acf run --secure`).
+    pub dds_security: bool,
 }
 
 impl MessageRecord {

@@ -112,6 +112,7 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
         "scaling": {"force_n": case.scaling.force(), "moment_nm": case.scaling.moment(),
                     "power_w": case.scaling.power(), "tip_mach": case.scaling.tip_mach(),
                     "blade_mass_per_length_kg_m": case.scaling.mass_per_length_kg_m},
+        "dds_security": {"enabled": rec.dds_security},
         "refused": {"foreign_messages": rec.foreign_messages.clone(),
                     "foreign_total": rec.foreign_messages.values().sum::<u64>()},
         "status": rec.error.clone().unwrap_or_else(|| "ok".into()),

@@ -196,6 +196,100 @@ fn dds_loop_scenarios() {
     }
     assert!(foreign_seen > 0, "the two runs never heard each other");
 
+    // 2c. The secure loop (acf run --secure, DDS Security with the keystore's enclaves)
+    //     beside three rogue peers: one without certificates, one with a controller's
+    //     certificate of another keystore (another CA), and one with a valid /acf/observer certificate
+    //     of the loop's own keystore. The first two cannot join: they hear no
+    //     revolution and their blind commands (a 0.9 rad command and a `hold` for each
+    //     revolution number in turn) reach nobody, not even the recorder. The observer
+    //     hears the loop but DDS Security refuses it the writers of acf/flap_command and
+    //     rotor/hub_harmonics. The loop ends at the in-process result.
+    let d_sec = out_dir("secure");
+    let (ks, ks_other) = (d_sec.join("keystore"), d_sec.join("keystore_other"));
+    for k in [&ks, &ks_other] {
+        let st = Command::new(ACF)
+            .args(["keystore", "create"])
+            .arg(k)
+            .stdout(Stdio::null())
+            .status()
+            .unwrap();
+        assert!(st.success(), "acf keystore create {}", k.display());
+    }
+    let runs = d_sec.join("runs");
+    std::fs::create_dir_all(&runs).unwrap();
+    let secured = |ks: &Path| {
+        format!(
+            "ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE='{}'",
+            ks.display()
+        )
+    };
+    let script = format!(
+        "{} && export ACF_PRIVATE_NETNS=1 || exit 1; \
+         '{ACF}' fault --seconds 14 > '{d}/unauthenticated.txt' 2>&1 & p1=$!; \
+         {other} '{ACF}' fault --enclave /acf/acf_controller --seconds 14 > '{d}/other_ca.txt' 2>&1 & p2=$!; \
+         {own} '{ACF}' fault --enclave /acf/observer --seconds 14 > '{d}/observer.txt' 2>&1 & p3=$!; \
+         '{ACF}' run '{p}' --secure --keystore '{k}' --quiet --out-dir '{r}'; rc=$?; \
+         wait $p1 $p2 $p3; exit $rc",
+        acf_ros::netns::SETUP,
+        d = d_sec.display(),
+        other = secured(&ks_other),
+        own = secured(&ks),
+        p = params(),
+        k = ks.display(),
+        r = runs.display(),
+    );
+    let st = Command::new("unshare")
+        .args(["-rn", "sh", "-c", &script])
+        .status()
+        .unwrap();
+    assert!(st.success(), "the secure run beside the rogue peers failed");
+    let mut s_sec = without_wall_time(summary(&only_run_dir(&runs)));
+    let obj = s_sec.as_object_mut().unwrap();
+    let refused = obj.remove("refused").unwrap();
+    assert_eq!(obj.remove("dds_security").unwrap()["enabled"], true);
+    let mut s_ref_sec = s_ref.clone();
+    s_ref_sec.as_object_mut().unwrap().remove("dds_security");
+    assert_eq!(s_sec, s_ref_sec, "the secure loop's result differs");
+    assert_eq!(
+        refused["foreign_total"], 0,
+        "a rogue peer's message reached the secure loop's recorder: {refused}"
+    );
+    let report = |name: &str| std::fs::read_to_string(d_sec.join(name)).unwrap();
+    let heard_sent = |text: &str| -> (u64, u64) {
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("acf fault: heard"))
+            .unwrap_or_else(|| panic!("no report from acf fault:\n{text}"));
+        let nums: Vec<u64> = line
+            .split_whitespace()
+            .filter_map(|w| w.trim_start_matches('(').parse().ok())
+            .collect();
+        (nums[0], nums[1])
+    };
+    for name in ["unauthenticated.txt", "other_ca.txt"] {
+        let (heard, sent) = heard_sent(&report(name));
+        assert_eq!(
+            heard, 0,
+            "{name}: a peer outside the keystore heard the loop"
+        );
+        assert!(
+            sent > 1000,
+            "{name}: too few blind commands ({sent}) to test anything"
+        );
+    }
+    // The observer hearing the loop also shows that all four share one namespace.
+    let obs = report("observer.txt");
+    let (heard, sent) = heard_sent(&obs);
+    assert!(heard > 20, "the observer heard {heard} revolutions:\n{obs}");
+    assert_eq!(sent, 0, "the observer could publish:\n{obs}");
+    for t in ["/acf/flap_command", "/rotor/hub_harmonics"] {
+        assert!(
+            obs.contains(&format!("writer refused: {t}"))
+                && obs.contains("not allowed by security"),
+            "the observer was not refused {t}:\n{obs}"
+        );
+    }
+
     // 3. Killing acf_controller mid-run stops the run at once with a message naming the
     //    node and the signal (it used to wait for rotor_sim's lockstep timeout, which
     //    blamed a missing command), and the bag up to that point is readable.

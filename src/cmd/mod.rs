@@ -4,6 +4,7 @@
 pub mod aero;
 pub mod bag;
 pub mod fault;
+pub mod keystore;
 pub mod modes;
 pub mod paper;
 pub mod params;

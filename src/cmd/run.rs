@@ -34,6 +34,17 @@ pub struct Flags {
     /// (for a real ROS 2 network; tests and demos always use the namespace).
     #[arg(long)]
     no_netns: bool,
+    /// Over DDS, secure the loop with DDS Security (SROS2-style): every participant
+    /// authenticated by the keystore's CA, discovery and data encrypted, and each loop
+    /// topic writable only by its own node's enclave. Peers without the keystore's
+    /// certificates cannot join. Off by default, so that plain ROS 2 tools still see the
+    /// loop.
+    #[arg(long)]
+    secure: bool,
+    /// The keystore for --secure (`acf keystore create DIR`); without it, the run makes
+    /// a new one of its own in a temporary directory and removes it at the end.
+    #[arg(long, requires = "secure")]
+    keystore: Option<PathBuf>,
 }
 
 /// Load the case, fly it, write the outputs; exit 2 on bad parameters, 1 if the run
@@ -42,6 +53,16 @@ pub fn run(a: Flags) -> ExitCode {
     if !a.in_process {
         if let Err(e) = acf_ros::node::domain_id() {
             eprintln!("acf run: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    if a.secure && a.in_process {
+        eprintln!("acf run: --secure secures the DDS loop; it does not go with --in-process");
+        return ExitCode::from(2);
+    }
+    if let Some(ks) = &a.keystore {
+        if let Err(e) = acf::keystore::check(ks) {
+            eprintln!("acf run: --keystore {}: {e}", ks.display());
             return ExitCode::from(2);
         }
     }
@@ -67,6 +88,15 @@ pub fn run(a: Flags) -> ExitCode {
     let dir = a
         .out_dir
         .join(format!("{}-{}", case.name, acf::time::utc_stamp()));
+    // Before any thread starts: the nodes and the recorder read these (acf_ros::security).
+    let own_keystore = match a.secure.then(|| secure_env(a.keystore.as_deref())) {
+        Some(Ok(own)) => own,
+        Some(Err(e)) => {
+            eprintln!("acf run: --secure: {e}");
+            return ExitCode::from(1);
+        }
+        None => None,
+    };
     // From here a SIGINT or SIGTERM ends the run with its outputs (acf::interrupt).
     acf::interrupt::catch();
     let mut progress = Progress::new(a.quiet);
@@ -76,12 +106,34 @@ pub fn run(a: Flags) -> ExitCode {
     } else {
         fly_over_dds(&case, &dir, &overrides, &mut progress)
     };
-    let rec = match flown {
+    if let Some(ks) = &own_keystore {
+        let _ = std::fs::remove_dir_all(ks);
+    }
+    let mut rec = match flown {
         Ok(r) => r,
         Err(code) => return code,
     };
+    rec.dds_security = a.secure;
     progress.bar.finish_and_clear();
     write_outputs(&case, &dir, &rec, start.elapsed().as_secs_f64())
+}
+
+/// Enable DDS Security for this process and the nodes it starts, with `keystore` or a
+/// new keystore of this run's own (returned, to be removed at the end).
+fn secure_env(keystore: Option<&Path>) -> Result<Option<PathBuf>, String> {
+    let (ks, own) = match keystore {
+        Some(k) => (k.to_path_buf(), None),
+        None => {
+            let k = std::env::temp_dir().join(format!("acf-keystore-{}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&k);
+            acf::keystore::create(&k)?;
+            (k.clone(), Some(k))
+        }
+    };
+    let ks = ks.canonicalize().unwrap_or(ks);
+    eprintln!("acf run: DDS Security on, keystore {}", ks.display());
+    acf_ros::security::enable(&ks);
+    Ok(own)
 }
 
 /// The run's progress: a spinner on a terminal, else a log line per phase change and

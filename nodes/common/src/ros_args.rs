@@ -10,7 +10,7 @@
 //! `--param`/`--remap` are the long forms; there may be several `--ros-args` blocks; each
 //! ends at `--` or at the end of the arguments. Remap rules may carry a node prefix
 //! (`rotor_sim:from:=to`), which limits them to that node. Options we accept but do not act
-//! on (`--enclave`, logging configuration) produce a warning rather than an error, so
+//! on (logging configuration) produce a warning rather than an error, so
 //! launch files written for rclcpp still work.
 
 use std::fmt;
@@ -82,6 +82,10 @@ pub struct RosArgs {
     pub node_name: Option<String>,
     /// `--log-level` (`debug`, or `logger:=debug`); the last one given.
     pub log_level: Option<String>,
+    /// `-e` / `--enclave`: the SROS2 enclave (a path such as `/acf/rotor_sim`) whose
+    /// keys and permissions the node uses when ROS_SECURITY_ENABLE is true; the last one
+    /// given.
+    pub enclave: Option<String>,
     /// Arguments outside the `--ros-args` blocks, in order.
     pub app_args: Vec<String>,
     /// Options accepted but ignored, for the node to log.
@@ -165,7 +169,16 @@ impl RosArgs {
                     }
                     out.log_level = Some(v);
                 }
-                "-e" | "--enclave" | "--log-config-file" | "--log-file-name" => {
+                "-e" | "--enclave" => {
+                    let v = value("an enclave path (for example /acf/rotor_sim)")?;
+                    if !v.starts_with('/') {
+                        return Err(RosArgsError::new(format!(
+                            "{arg} {v}: an enclave is an absolute path such as /acf/rotor_sim"
+                        )));
+                    }
+                    out.enclave = Some(v);
+                }
+                "--log-config-file" | "--log-file-name" => {
                     let v = value("a value")?;
                     out.warnings
                         .push(format!("ignoring {arg} {v} (not supported)"));

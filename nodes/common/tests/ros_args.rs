@@ -48,8 +48,16 @@ fn no_ros_args_is_all_app_args() {
 #[test]
 fn ignored_options_warn() {
     let a = args("--ros-args -e /enc --enable-rosout-logs --log-config-file x.conf").unwrap();
-    assert_eq!(a.warnings.len(), 3);
-    assert!(a.warnings[0].contains("--enclave") || a.warnings[0].contains("-e"));
+    assert_eq!(a.warnings.len(), 2);
+    assert!(a.warnings[0].contains("--enable-rosout-logs"));
+}
+
+#[test]
+fn the_enclave_is_taken_and_must_be_absolute() {
+    let a = args("--ros-args -e /acf/a --enclave /acf/rotor_sim").unwrap();
+    assert_eq!(a.enclave.as_deref(), Some("/acf/rotor_sim"));
+    let e = args("--ros-args --enclave acf/rotor_sim").unwrap_err();
+    assert!(e.to_string().contains("absolute path"), "{e}");
 }
 
 #[test]

@@ -154,15 +154,38 @@ pub fn domain_id() -> Result<u16, String> {
 }
 
 /// A DDS context; inside the private namespace (or with ACF_LOOPBACK_ONLY set) bound
-/// to loopback only.
+/// to loopback only; secured with the enclave of ROS_SECURITY_ENCLAVE_OVERRIDE when
+/// ROS_SECURITY_ENABLE is true ([`crate::security`]).
 pub fn context() -> Result<Context, String> {
+    context_in(None)
+}
+
+/// [`context`] for a participant whose own enclave is `enclave` (a node's `--enclave`,
+/// or the launcher's), which ROS_SECURITY_ENCLAVE_OVERRIDE still overrides.
+pub fn context_in(enclave: Option<&str>) -> Result<Context, String> {
+    crate::dds_log::init();
     let mut b = DomainParticipantBuilder::new(domain_id()?);
     if crate::netns::inside() || std::env::var_os("ACF_LOOPBACK_ONLY").is_some() {
         b = b.with_only_networks([std::net::IpAddr::from([127, 0, 0, 1])]);
     }
-    let dp = b
-        .build()
-        .map_err(|e| format!("cannot create the DDS participant: {e}"))?;
+    let settings = crate::security::settings(enclave);
+    let secured = crate::security::enclave_to_use(settings.as_ref())?;
+    if let Some(dir) = &secured {
+        // SROS2 keys are not password-protected (RustDDS cannot read encrypted ones).
+        b = b.builtin_security(
+            ros2_client::dds::rustdds::DomainParticipantSecurityConfigFiles::with_ros_default_names(
+                dir,
+                String::new(),
+            ),
+        );
+    }
+    let dp = b.build().map_err(|e| match &secured {
+        Some(dir) => format!(
+            "cannot create the secured DDS participant (enclave {}): {e}",
+            dir.display()
+        ),
+        None => format!("cannot create the DDS participant: {e}"),
+    })?;
     Context::from_domain_participant(dp)
         .map_err(|e| format!("cannot create the ROS 2 context: {e:?}"))
 }
@@ -181,7 +204,7 @@ impl NodeHandle {
     /// /rosout. `live` names the parameters (or dotted prefixes ending in '.') that may
     /// change while running; others are refused with a reason.
     pub fn new(setup: &NodeSetup, live: &[&str]) -> Result<NodeHandle, String> {
-        let context = context()?;
+        let context = context_in(setup.args.enclave.as_deref())?;
         // `acf run` reads this line from the node's log to tell the other nodes whom
         // to take their inputs from (crate::trust).
         eprintln!(
