@@ -4,7 +4,8 @@
 #   2. interop_check.py (acf run closed loop: graph, topics, QoS, every acf_msgs type,
 #      parameters; then the /rig2 namespace), open_loop_check.py (rotor_sim obeys
 #      rclpy_controller.py) and negative_check.py (the checks fail when a node is missing,
-#      a topic type is wrong or a parameter is not served), each in its own private
+#      a topic type is wrong or a parameter is not served) and secure_check.py (acf run
+#      --secure against rclpy peers with and without certificates), each in its own private
 #      network namespace (DESIGN.md 7).
 # Needs target/release/{acf,rotor_sim,hub_analyzer,acf_controller} (cargo build --release
 # --workspace). Exits non-zero on any failure; the last line is `N passed, M failed`.
@@ -69,6 +70,7 @@ run_part interop_check "$HERE/interop_check.py" --no-rig2
 run_part interop_rig2 "$HERE/interop_check.py" --only-rig2
 run_part open_loop_check "$HERE/open_loop_check.py"
 run_part negative_check "$HERE/negative_check.py"
+run_part secure_check "$HERE/secure_check.py"
 
 echo "run.sh: logs in $LOG_DIR, total $(printf '%.1f' "$(echo "$(date +%s.%N) - $t0" | bc)") s"
 echo "$passed passed, $failed failed"
