@@ -91,12 +91,17 @@ pub fn load_case(
     if !errors.is_empty() {
         return Err(ParamErrors(errors));
     }
-    let (rotor, scaling, run) = rotor_sim_node::params::from_resolved(&resolved[0])
+    let (rotor, scaling, mut run) = rotor_sim_node::params::from_resolved(&resolved[0])
         .map_err(|e| ParamErrors(vec![locate(e, &resolved[0], NODES[0])]))?;
     let analyzer = hub_analyzer::node_params::from_resolved(&resolved[1])
         .map_err(|e| ParamErrors(vec![locate(e, &resolved[1], NODES[1])]))?;
     let controller = acf_controller::node_params::from_resolved(&resolved[2])
         .map_err(|e| ParamErrors(vec![locate(e, &resolved[2], NODES[2])]))?;
+    // rotor_sim enforces what the controller was set to fly, unless its own
+    // lockstep.harmonics / delta_max_deg / delta_rate_max / limit_points say otherwise.
+    if run.declared_limits == rotor_sim_node::lockstep::DeclaredLimits::default() {
+        run.declared_limits = declared_limits(&controller);
+    }
     // Checks that need the whole model (the blade must build) belong to validation too.
     // `from_resolved` has built every elastic blade already (naming the key), so only
     // the rigid blade is left to build here.
@@ -124,6 +129,45 @@ pub fn load_case(
         controller,
         resolved,
     })
+}
+
+/// The flap limits a controller declares, for rotor_sim to enforce.
+pub fn declared_limits(c: &ControllerParams) -> rotor_sim_node::lockstep::DeclaredLimits {
+    rotor_sim_node::lockstep::DeclaredLimits {
+        harmonics: c.harmonics.clone(),
+        delta_max: c.delta_max,
+        delta_rate_max: c.delta_rate_max,
+        points: c.constraint_points as usize,
+    }
+}
+
+/// rotor_sim's `-p` arguments that set its declared limits to `case`'s (the launcher
+/// passes them so that rotor_sim over DDS enforces exactly what the in-process loop
+/// does). The angle goes as the controller's own `limits.delta_max_deg` text, so that
+/// both convert the same degrees to the same radians.
+pub fn declared_limit_args(case: &Case) -> Vec<(String, String)> {
+    let l = &case.run.declared_limits;
+    let deg = ["lockstep.delta_max_deg", "limits.delta_max_deg"]
+        .iter()
+        .flat_map(|name| {
+            case.resolved
+                .iter()
+                .flat_map(|r| r.iter())
+                .filter(move |p| p.decl.name == *name)
+        })
+        .find(|p| matches!(p.value, ParamValue::Double(d) if d.to_radians() == l.delta_max))
+        .map(|p| p.value.to_string())
+        .unwrap_or_else(|| l.delta_max.to_degrees().to_string());
+    let h: Vec<String> = l.harmonics.iter().map(|h| h.to_string()).collect();
+    vec![
+        ("lockstep.harmonics".into(), format!("[{}]", h.join(", "))),
+        ("lockstep.delta_max_deg".into(), deg),
+        (
+            "lockstep.delta_rate_max".into(),
+            l.delta_rate_max.to_string(),
+        ),
+        ("lockstep.limit_points".into(), l.points.to_string()),
+    ]
 }
 
 /// JSON of a parameter value.

@@ -478,7 +478,8 @@ pub fn run_dds(
         .params_file
         .canonicalize()
         .unwrap_or(case.params_file.clone());
-    let mut children = match start_nodes(dir, &params, overrides, &recorder) {
+    let declared = crate::case::declared_limit_args(case);
+    let mut children = match start_nodes(dir, &params, overrides, &declared, &recorder) {
         Ok(c) => c,
         Err(e) => {
             if let Some(w) = recorder.stop() {
@@ -514,10 +515,20 @@ pub fn run_dds(
     if interrupted {
         record.error = Some(crate::interrupt::STATUS.into());
     } else if rotor_code != Some(0) {
-        let why = last_lines(&dir.join("rotor_sim.log"), 3);
-        record
-            .error
-            .get_or_insert(format!("rotor_sim stopped (exit {rotor_code:?}): {why}"));
+        // rotor_sim's own last word ("rotor_sim: why") is the status, as in one process.
+        let log = std::fs::read_to_string(dir.join("rotor_sim.log")).unwrap_or_default();
+        let why = log
+            .lines()
+            .rev()
+            .find_map(|l| l.strip_prefix("rotor_sim: "))
+            .map(str::to_string)
+            .unwrap_or_else(|| {
+                format!(
+                    "rotor_sim stopped (exit {rotor_code:?}): {}",
+                    last_lines(&dir.join("rotor_sim.log"), 3)
+                )
+            });
+        record.error.get_or_insert(why);
     } else if record.error.is_none() {
         // rotor_sim ends cleanly at run.max_revolutions whether or not the controller
         // had finished: the launcher judges, as the in-process loop does.
@@ -538,7 +549,8 @@ const ROTOR_SIM_PARTICIPANT: &str = "rotor_sim.participant";
 /// How long a node may take to create its DDS participant.
 const PARTICIPANT_TIMEOUT: Duration = Duration::from_secs(30);
 
-/// Start the three nodes with the params file and the -p `overrides`, each logging
+/// Start the three nodes with the params file and the -p `overrides` (rotor_sim also
+/// with the controller's `declared` limits, to enforce), each logging
 /// to NODE.log in `dir`, and hand their participants to the recorder. Each node is
 /// told whom to take its input from (acf_ros::trust): the controller the analyser
 /// started here, rotor_sim that controller, so a foreign peer or a second run on the
@@ -547,6 +559,7 @@ fn start_nodes(
     dir: &Path,
     params: &Path,
     overrides: &[(String, String, String)],
+    declared: &[(String, String)],
     recorder: &Recorder,
 ) -> Result<Vec<(String, Child)>, String> {
     let mut children: Vec<(String, Child)> = Vec::new();
@@ -561,6 +574,12 @@ fn start_nodes(
         cmd.arg("--ros-args").arg("--params-file").arg(params);
         // Its keys and permissions when DDS Security is on (acf run --secure).
         cmd.arg("--enclave").arg(format!("/acf/{node}"));
+        if node == "rotor_sim" {
+            // Before the user's -p, which may still override them.
+            for (k, v) in declared {
+                cmd.arg("-p").arg(format!("{k}:={v}"));
+            }
+        }
         for (n, k, v) in overrides {
             if n == node {
                 cmd.arg("-p").arg(format!("{k}:={v}"));

@@ -91,7 +91,8 @@ impl RotorPort for InProcessPort<'_> {
     }
 
     fn source(&self) -> String {
-        "the in-process controller".into()
+        // The topic it stands for, so a stop reads the same as over DDS.
+        "/acf/flap_command".into()
     }
 }
 

@@ -97,21 +97,37 @@ fn dds_loop_scenarios() {
     //     cap, and the run used to say "ok" with exit 0).
     //     And a controller that held because convergence.max_steps ran out (1 step
     //     here) is not "ok" either: exit 1, the same status both ways.
-    for (flag, expect) in [
+    //     And rotor_sim refuses a command beyond the limits the loop declared to it (here
+    //     5 deg, while the controller flies up to 20): the run stops at the first control
+    //     step, naming the refused command, the same way both ways.
+    for (flags, expect) in [
         (
-            "rotor_sim:run.max_revolutions:=12",
+            &["rotor_sim:run.max_revolutions:=12"][..],
             "stopped after run.max_revolutions = 12",
         ),
         (
-            "acf_controller:convergence.max_steps:=1",
+            &["acf_controller:convergence.max_steps:=1"][..],
             "the controller held after convergence.max_steps = 1 steps without converging",
         ),
+        (
+            &[
+                "rotor_sim:lockstep.delta_max_deg:=5",
+                "rotor_sim:lockstep.timeout_s:=3",
+            ][..],
+            "no acceptable FlapCommand for revolution 120 on /acf/flap_command within 3 s \
+             (the last one was refused: peak flap angle 15.551 deg exceeds the controller's \
+             declared limit 5.000 deg)",
+        ),
     ] {
+        let flag = flags.join(" ");
         let mut stopped = Vec::new();
         for (name, in_process) in [("cap-dds", false), ("cap-inprocess", true)] {
             let d = out_dir(name);
             let mut cmd = Command::new(ACF);
-            cmd.args(["run", &params(), "--quiet", "-p", flag]);
+            cmd.args(["run", &params(), "--quiet"]);
+            for f in flags {
+                cmd.args(["-p", f]);
+            }
             if in_process {
                 cmd.arg("--in-process");
             }

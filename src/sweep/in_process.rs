@@ -22,7 +22,12 @@ impl<'a> InProcessRig<'a> {
             task: rotor_sim_node::task::RotorTask::new(
                 case.rotor.clone(),
                 case.scaling,
-                case.run.clone(),
+                // The sweep, not the case's controller, commands the flap, as over DDS
+                // (the sweep's rotor_sim nodes get no declared limits either).
+                rotor_sim_node::params::RunSettings {
+                    declared_limits: Default::default(),
+                    ..case.run.clone()
+                },
             )?,
             case,
             unit: unit.to_string(),

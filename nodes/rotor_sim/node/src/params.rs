@@ -33,6 +33,8 @@ pub struct RunSettings {
     pub state_decimation: usize,
     /// Pace revolutions at real time (hardware in the loop) instead of as fast as possible.
     pub realtime: bool,
+    /// The controller's declared flap limits, enforced on every command.
+    pub declared_limits: crate::lockstep::DeclaredLimits,
 }
 
 impl Default for RunSettings {
@@ -46,6 +48,7 @@ impl Default for RunSettings {
             publish_state: true,
             state_decimation: 1,
             realtime: false,
+            declared_limits: crate::lockstep::DeclaredLimits::default(),
         }
     }
 }
@@ -275,6 +278,15 @@ fn table() -> Table<Target> {
     t.flag("lockstep.enabled", |c| &mut c.run.lockstep, "wait for a FlapCommand before every revolution (false: open loop, flap.* schedule)");
     t.double(LOCKSTEP_TIMEOUT, |c| &mut c.run.lockstep_timeout_s, "seconds to wait for a FlapCommand before stopping the run").range(0.1, 86_400.0);
     t.flag("lockstep.stop_on_hold", |c| &mut c.run.stop_on_hold, "stop after the controller answers with mode hold");
+    t.map("lockstep.harmonics", |c| c.run.declared_limits.harmonics.iter().map(|h| *h as i64).collect::<Vec<i64>>(), |c, v: Vec<i64>| c.run.declared_limits.harmonics = v.iter().map(|h| *h as u32).collect(), "the controller's declared flap harmonics: a command with any other is refused (empty: any up to 50/rev; acf run sets the controller's harmonics)")
+        .array_len(0, 50)
+        .check("harmonics from 1 to 50", |v| match v {
+            ParamValue::IntegerArray(a) if a.iter().all(|h| (1..=50).contains(h)) => Ok(()),
+            _ => Err("each harmonic must be between 1 and 50".into()),
+        });
+    t.degrees("lockstep.delta_max_deg", |c| &mut c.run.declared_limits.delta_max, "the controller's declared flap angle limit |delta|, deg: a command beyond it is refused (0: none; acf run sets limits.delta_max_deg)").range(0.0, 45.0);
+    t.double("lockstep.delta_rate_max", |c| &mut c.run.declared_limits.delta_rate_max, "the controller's declared flap rate limit |d delta/d psi|, rad per rad: a command beyond it is refused (0: none; acf run sets limits.delta_rate_max)").range(0.0, 100.0);
+    t.map("lockstep.limit_points", |c| c.run.declared_limits.points, |c, v: usize| c.run.declared_limits.points = v, "azimuths where the declared limits are checked (acf run sets limits.constraint_points)").int_range(8, 7200);
     t.flag("live.publish_state", |c| &mut c.run.publish_state, "publish rotor/state, rotor/hub_wrench and /clock per step");
     t.map("live.decimation", |c| c.run.state_decimation as i64, |c, v: i64| c.run.state_decimation = v.max(1) as usize, "publish the live view every this many steps").int_range(1, 3600);
     t.flag("run.realtime", |c| &mut c.run.realtime, "pace revolutions at real time (free-running, for hardware in the loop)");

@@ -95,6 +95,9 @@ pub enum TaskError {
         from: String,
         /// The timeout, s.
         timeout_s: f64,
+        /// The last command refused while waiting (malformed, or beyond the declared
+        /// limits), with why: the run's status names it.
+        last_refused: Option<String>,
     },
 }
 
@@ -117,9 +120,19 @@ impl std::fmt::Display for TaskError {
                 revolution,
                 from,
                 timeout_s,
+                last_refused: None,
             } => write!(
                 f,
                 "no FlapCommand for revolution {revolution} on {from} within {timeout_s} s: is acf_controller running? Stopping; the bag keeps what came before"
+            ),
+            TaskError::NoCommand {
+                revolution,
+                from,
+                timeout_s,
+                last_refused: Some(why),
+            } => write!(
+                f,
+                "no acceptable FlapCommand for revolution {revolution} on {from} within {timeout_s} s (the last one {why}). Stopping; the bag keeps what came before"
             ),
         }
     }
@@ -180,7 +193,7 @@ impl RotorTask {
     /// names where it came from).
     pub fn offer(&mut self, cmd: &FlapCommand, from: &str) -> Result<String, (Level, String)> {
         let next = self.rotor.revolution();
-        match check_command(cmd, next) {
+        match check_command(cmd, next, &self.run.declared_limits) {
             CommandCheck::Accept(f) => {
                 self.rotor.set_flap(f);
                 Ok(cmd.mode.clone())
@@ -207,19 +220,28 @@ impl RotorTask {
         timeout_s: f64,
     ) -> Result<String, TaskError> {
         let start = Instant::now();
+        let mut last_refused = None;
         loop {
             let left = (timeout_s - start.elapsed().as_secs_f64()).max(0.0);
             let cmd = port.receive(left).map_err(TaskError::Port)?;
             match cmd {
                 Some(cmd) => match self.offer(&cmd, &port.source()) {
                     Ok(mode) => return Ok(mode),
-                    Err((level, line)) => port.log(level, &line),
+                    Err((level, line)) => {
+                        if level == Level::Error {
+                            last_refused = line
+                                .split_once(": ")
+                                .map(|(_, why)| format!("was refused: {why}"));
+                        }
+                        port.log(level, &line)
+                    }
                 },
                 None => {
                     return Err(TaskError::NoCommand {
                         revolution: self.rotor.revolution(),
                         from: port.source(),
                         timeout_s,
+                        last_refused,
                     })
                 }
             }
