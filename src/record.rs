@@ -39,13 +39,43 @@ struct SampleResiduals {
     wake_geometry: f64,
 }
 
+/// What the summary needs of one HubHarmonics: its z (eq. 14) and the residuals the
+/// controller's settle test reads. The whole message (root loads of every blade,
+/// about 5 KB) stays in the bag only, so a long run's record grows by some 100 bytes
+/// per revolution.
+#[derive(Clone, Debug)]
+struct HarmonicsDigest {
+    /// z of eq. 14, nondimensional.
+    z: Vec<f64>,
+    /// The residual fields, in an otherwise empty HubHarmonics for
+    /// `acf_controller::residuals_settled`.
+    residuals: HubHarmonics,
+}
+
+impl HarmonicsDigest {
+    fn of(h: &HubHarmonics) -> Self {
+        HarmonicsDigest {
+            z: acf_controller::z_vector(h, h.blades),
+            residuals: HubHarmonics {
+                revolution: h.revolution,
+                blades: h.blades,
+                trim_converged: h.trim_converged,
+                periodicity_residual: h.periodicity_residual,
+                wake_residual: h.wake_residual,
+                wake_geometry_residual: h.wake_geometry_residual,
+                ..Default::default()
+            },
+        }
+    }
+}
+
 /// The messages of a run that the summary needs.
 #[derive(Clone, Debug, Default)]
 pub struct MessageRecord {
     /// W_z used for sqrt(J_z) in the history.
     pub w_z: f64,
     samples: BTreeMap<u64, SampleResiduals>,
-    harmonics: BTreeMap<u64, HubHarmonics>,
+    harmonics: BTreeMap<u64, HarmonicsDigest>,
     statuses: BTreeMap<u64, ControllerStatus>,
     /// The last revolution's samples.
     pub last_samples: Option<RevolutionSamples>,
@@ -108,7 +138,7 @@ impl MessageRecord {
 
     /// A HubHarmonics.
     pub fn on_harmonics(&mut self, h: &HubHarmonics) {
-        self.harmonics.insert(h.revolution, h.clone());
+        self.harmonics.insert(h.revolution, HarmonicsDigest::of(h));
     }
 
     /// A ControllerStatus.
@@ -139,7 +169,7 @@ impl MessageRecord {
                     && self
                         .harmonics
                         .get(k)
-                        .is_some_and(|h| !acf_controller::residuals_settled(p, h))
+                        .is_some_and(|h| !acf_controller::residuals_settled(p, &h.residuals))
             })
             .count() as u32
     }
@@ -155,13 +185,12 @@ impl MessageRecord {
             .iter()
             .filter_map(|(k, st)| {
                 let r = *self.samples.get(k)?;
-                let h = self.harmonics.get(k)?;
-                let z = acf_controller::z_vector(h, h.blades);
+                let z = &self.harmonics.get(k)?.z;
                 Some(RevolutionRecord {
                     revolution: *k,
                     phase: st.phase.clone(),
                     step: st.step,
-                    sqrt_jz: acf_controller::vibration_index(&z, self.w_z).sqrt(),
+                    sqrt_jz: acf_controller::vibration_index(z, self.w_z).sqrt(),
                     periodicity: r.periodicity,
                     trim_residual: r.trim,
                     trim_converged: r.trim_converged,
@@ -176,16 +205,14 @@ impl MessageRecord {
     /// its baseline.
     pub fn baseline_z(&self) -> Option<Vec<f64>> {
         let (k, _) = self.statuses.iter().find(|(_, s)| s.phase == "baseline")?;
-        let h = self.harmonics.get(k)?;
-        Some(acf_controller::z_vector(h, h.blades))
+        Some(self.harmonics.get(k)?.z.clone())
     }
 
     /// z at the final flap: the harmonics of the last revolution the controller
     /// answered (the one it converged, or stopped, on).
     pub fn controlled_z(&self) -> Option<Vec<f64>> {
         let (k, _) = self.statuses.iter().next_back()?;
-        let h = self.harmonics.get(k)?;
-        Some(acf_controller::z_vector(h, h.blades))
+        Some(self.harmonics.get(k)?.z.clone())
     }
 
     /// Final u = [c(n1), s(n1), c(n2), s(n2), ...], rad.

@@ -1,6 +1,8 @@
 //! Bad environment and flags are refused before any DDS socket opens: exit 2 with the
 //! value that was wrong, instead of a silent default or a panic.
 
+mod common;
+
 use std::process::Command;
 
 const ACF: &str = env!("CARGO_BIN_EXE_acf");
@@ -28,6 +30,11 @@ fn invalid_ros_domain_id_is_refused() {
             "ROS_DOMAIN_ID={bad}: {err}"
         );
     }
+    common::fault_case(
+        "rogue inputs",
+        "invalid ROS_DOMAIN_ID (abc, -1, 300, 1.5): exit 2 naming it",
+        &[("rogue_tried", 4), ("rogue_refused", 4)],
+    );
 }
 
 /// `acf bag play --rate` outside 0.001..1000 (0: as fast as possible) is a usage error
@@ -47,4 +54,9 @@ fn bag_play_rate_out_of_range_is_refused() {
             "--rate {bad}: {err}"
         );
     }
+    common::fault_case(
+        "rogue inputs",
+        "acf bag play --rate 1e-30, nan, -1, inf, fast: exit 2 naming it",
+        &[("rogue_tried", 5), ("rogue_refused", 5)],
+    );
 }

@@ -83,6 +83,11 @@ fn damaged_bags_are_named_errors() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("not an MCAP file"), "{err}");
+    common::fault_case(
+        "bags corrupted",
+        "a flipped bit (bag info, report) and a file that is not MCAP: exit 1 naming file and byte",
+        &[("bags_tried", 3), ("bags_handled", 3)],
+    );
 }
 
 #[test]
@@ -105,6 +110,11 @@ fn a_cut_bag_is_read_to_the_cut_and_says_so() {
     assert!(
         count > 50 && count < 200,
         "{count} messages of 200 before the cut"
+    );
+    common::fault_case(
+        "bags corrupted",
+        "a bag cut at two thirds: bag info reads it to the cut and says \"Truncated\"",
+        &[("bags_tried", 1), ("bags_handled", 1)],
     );
 }
 
@@ -142,4 +152,9 @@ fn a_cut_bag_is_repaired_into_one_every_reader_opens() {
         "{meta}"
     );
     common::python_bag_check(&out, "/rotor/trim", before.len() as u64);
+    common::fault_case(
+        "bags corrupted",
+        "a bag cut by kill -9: acf bag repair keeps every message before the cut; rosbags and mcap open it",
+        &[("bags_tried", 1), ("bags_handled", 1), ("data_lost", 0)],
+    );
 }

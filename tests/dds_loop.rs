@@ -142,6 +142,11 @@ fn dds_loop_scenarios() {
             stopped[0], stopped[1],
             "DDS and in-process stop differently"
         );
+        common::fault_case(
+            "honest exit status",
+            &format!("-p {flag}: exit 1, the same status over DDS and in one process"),
+            &[("runs", 2)],
+        );
     }
 
     // 2. A foreign node answers every revolution before the controller can: malformed
@@ -183,6 +188,12 @@ fn dds_loop_scenarios() {
             "{node} did not log the foreign participant:\n{log}"
         );
     }
+    let n = refused["foreign_total"].as_u64().unwrap_or(0);
+    common::fault_case(
+        "rogue inputs",
+        "unsecured loop: a foreign node's 0.9 rad command, hold, malformed commands and forged HubHarmonics",
+        &[("rogue_tried", n), ("rogue_refused", n), ("result_changed", 0)],
+    );
 
     // 2b. Two runs on one DDS domain at once (one namespace): each loop takes only its
     //     own nodes' messages, so both end at the in-process result; each counts the
@@ -211,6 +222,15 @@ fn dds_loop_scenarios() {
         );
     }
     assert!(foreign_seen > 0, "the two runs never heard each other");
+    common::fault_case(
+        "rogue inputs",
+        "two runs on one DDS domain: each takes only its own nodes' messages",
+        &[
+            ("rogue_tried", foreign_seen),
+            ("rogue_refused", foreign_seen),
+            ("result_changed", 0),
+        ],
+    );
 
     // 2c. The secure loop (acf run --secure, DDS Security with the keystore's enclaves)
     //     beside three rogue peers: one without certificates, one with a controller's
@@ -282,8 +302,10 @@ fn dds_loop_scenarios() {
             .collect();
         (nums[0], nums[1])
     };
+    let mut blind = Vec::new();
     for name in ["unauthenticated.txt", "other_ca.txt"] {
         let (heard, sent) = heard_sent(&report(name));
+        blind.push(sent);
         assert_eq!(
             heard, 0,
             "{name}: a peer outside the keystore heard the loop"
@@ -303,6 +325,30 @@ fn dds_loop_scenarios() {
             obs.contains(&format!("writer refused: {t}"))
                 && obs.contains("not allowed by security"),
             "the observer was not refused {t}:\n{obs}"
+        );
+    }
+    for (case, n) in [
+        (
+            "secured loop: a peer without certificates, blind 0.9 rad commands and holds",
+            blind[0],
+        ),
+        (
+            "secured loop: a controller certificate of another CA, blind commands",
+            blind[1],
+        ),
+        (
+            "secured loop: the keystore's observer asks for the command and harmonics writers",
+            2,
+        ),
+    ] {
+        common::fault_case(
+            "rogue inputs",
+            case,
+            &[
+                ("rogue_tried", n),
+                ("rogue_refused", n),
+                ("result_changed", 0),
+            ],
         );
     }
 
@@ -367,6 +413,16 @@ fn dds_loop_scenarios() {
         .count() as u64;
     assert!(n > 0, "no revolutions in the bag");
     python_check(&run_kill, n);
+    let flown = summary(&run_kill)["revolutions"].as_u64().unwrap();
+    common::fault_case(
+        "faults survived",
+        "acf_controller killed mid-run: the run stops at once naming it, bag and summary kept",
+        &[
+            ("revolutions_flown", flown),
+            ("revolutions_in_bag", n),
+            ("data_lost", flown.saturating_sub(n)),
+        ],
+    );
 
     // 3b. kill -9 of the launcher that started the nodes (the one inside the namespace)
     //     takes its nodes with it (parent-death signal): none is left running.
@@ -424,6 +480,11 @@ fn dds_loop_scenarios() {
     }
     let _ = child.wait();
     assert!(left.is_empty(), "nodes {left:?} outlived their launcher");
+    common::fault_case(
+        "faults survived",
+        "kill -9 of the launcher: its three nodes die with it (parent-death signal)",
+        &[("nodes_left", 0)],
+    );
 
     // 5. Playing the DDS bag's RevolutionSamples while the analyser runs, and recording:
     //    the new recording's harmonics equal the original bag's, bit for bit.

@@ -4,6 +4,8 @@
 //! the one inside the namespace, and no node is left running. Signals go to the PID
 //! this test started, never by name.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -51,7 +53,8 @@ fn interrupted_run(
     (code, run)
 }
 
-fn check_outputs(run: &Path) {
+/// The checks of an interrupted run; the revolutions flown and in the bag.
+fn check_outputs(run: &Path) -> (u64, u64) {
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["status"], "interrupted", "{}", run.display());
@@ -77,6 +80,19 @@ fn check_outputs(run: &Path) {
         per_rev >= revs.saturating_sub(1),
         "{per_rev} RevolutionSamples of {revs}"
     );
+    (revs, per_rev)
+}
+
+fn record(case: &str, (revs, in_bag): (u64, u64)) {
+    common::fault_case(
+        "faults survived",
+        case,
+        &[
+            ("revolutions_flown", revs),
+            ("revolutions_in_bag", in_bag),
+            ("data_lost", revs.saturating_sub(in_bag)),
+        ],
+    );
 }
 
 #[test]
@@ -88,14 +104,17 @@ fn sigint_in_one_process_finishes_the_outputs() {
         Duration::from_secs(3),
     );
     assert_eq!(code, Some(130));
-    check_outputs(&run);
+    record(
+        "SIGINT in one process: status interrupted, exit 130, bag finished",
+        check_outputs(&run),
+    );
 }
 
 #[test]
 fn sigterm_to_the_dds_launcher_is_forwarded() {
     let (code, run) = interrupted_run("interrupt_dds", &[], libc::SIGTERM, Duration::from_secs(6));
     assert_eq!(code, Some(130));
-    check_outputs(&run);
+    let figures = check_outputs(&run);
     // The nodes ran, and are gone: no process still has one of the run's node logs
     // open as its output (each node's stdout is its log in the run directory).
     let logs: Vec<PathBuf> = ["rotor_sim", "hub_analyzer", "acf_controller"]
@@ -126,4 +145,8 @@ fn sigterm_to_the_dds_launcher_is_forwarded() {
             }
         }
     }
+    record(
+        "SIGTERM to the DDS launcher: forwarded, nodes stopped, status interrupted, bag finished",
+        figures,
+    );
 }

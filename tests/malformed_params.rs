@@ -12,6 +12,8 @@
 //! list); the line and the message fragment are still checked. New files in the directory
 //! are picked up without touching this test.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -160,6 +162,12 @@ fn check_all_malformed() -> Result<(), String> {
 #[test]
 fn every_malformed_file_is_rejected_naming_file_line_and_key() {
     ok(check_all_malformed());
+    let n = malformed_files().unwrap().len() as u64;
+    common::fault_case(
+        "rogue inputs",
+        "malformed params files (tests/malformed): each refused naming file, line and key",
+        &[("rogue_tried", n), ("rogue_refused", n)],
+    );
 }
 
 #[test]

@@ -5,6 +5,7 @@ use std::process::Command;
 
 /// Open the bag in rosbags and mcap-ros2-support (`tests/interop/bag_check.py`, in the
 /// venv of `tests/interop/venv.sh`), expecting `count` messages on `topic`.
+#[allow(dead_code)]
 pub fn python_bag_check(bag: &Path, topic: &str, count: u64) {
     let root = env!("CARGO_MANIFEST_DIR");
     let venv = Command::new("bash")
@@ -36,4 +37,28 @@ pub fn python_bag_check(bag: &Path, topic: &str, count: u64) {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
+}
+
+/// Record one case of the fault suite once its checks have passed: a line of JSON in
+/// `target/fault-suite/records.jsonl` that `tests/fault_suite.py` tallies (a case whose
+/// checks failed writes nothing and counts as failed there). `figures` are what the
+/// case tried and handled, e.g. `("rogue_tried", 420)`, `("data_lost", 0)`.
+#[allow(dead_code)]
+pub fn fault_case(group: &str, case: &str, figures: &[(&str, u64)]) {
+    use std::io::Write;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target")
+        .join("fault-suite");
+    std::fs::create_dir_all(&dir).expect("target/fault-suite");
+    let figures: serde_json::Map<String, serde_json::Value> = figures
+        .iter()
+        .map(|(k, v)| (k.to_string(), serde_json::Value::from(*v)))
+        .collect();
+    let line = serde_json::json!({"group": group, "case": case, "figures": figures});
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(dir.join("records.jsonl"))
+        .expect("records.jsonl");
+    writeln!(f, "{line}").expect("records.jsonl");
 }

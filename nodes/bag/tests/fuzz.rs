@@ -208,19 +208,31 @@ fn an_exabyte_chunk_size_is_an_error_naming_the_offset() {
     let e = read_mcap_file_bytes(&b).unwrap_err();
     assert!(e.contains(&format!("at byte {p}")), "{e}");
     assert!(e.contains("4810003271925061687 uncompressed bytes"), "{e}");
+    fault_case(
+        "bags corrupted",
+        "a chunk asking for 4.8e18 bytes (once an abort): an error naming the offset",
+        &[("bags_tried", 1), ("bags_handled", 1)],
+    );
 }
 
 /// Regression: a zeroed 4 KiB block panicked with "capacity overflow".
 #[test]
 fn a_zeroed_block_is_an_error_not_a_panic() {
     let src = source();
+    let mut tried = 0;
     for start in (8..src.bytes.len().saturating_sub(4096)).step_by(509) {
+        tried += 1;
         let mut b = src.bytes.clone();
         b[start..start + 4096].fill(0);
         if let Ok(got) = read_mcap_file_bytes(&b) {
             assert_eq!(&got[..], &src.messages[..got.len()], "zeroed at {start}");
         }
     }
+    fault_case(
+        "bags corrupted",
+        "a zeroed 4 KiB block at every 509th byte (once a panic): an error, or a prefix of what was recorded",
+        &[("bags_tried", tried), ("bags_handled", tried)],
+    );
 }
 
 /// Regression: a flipped bit inside a chunk's compressed records was played back with
@@ -238,6 +250,11 @@ fn every_bit_flip_inside_a_chunk_is_caught() {
         let e = read_mcap_file_bytes(&b).unwrap_err();
         assert!(e.contains(&format!("at byte {p}")), "flip at {at}: {e}");
     }
+    fault_case(
+        "bags corrupted",
+        "every bit flip in a chunk's last 200 compressed bytes (once played with exit 0): caught by its CRC",
+        &[("bags_tried", records_len as u64), ("bags_handled", records_len as u64)],
+    );
 }
 
 /// Regression: a file that is not MCAP was reported as an empty bag.
@@ -245,4 +262,9 @@ fn every_bit_flip_inside_a_chunk_is_caught() {
 fn a_random_file_is_not_an_mcap_file() {
     let e = read_mcap_file_bytes(b"PK\x03\x04 this is a zip, not a bag").unwrap_err();
     assert!(e.contains("not an MCAP file"), "{e}");
+    fault_case(
+        "bags corrupted",
+        "a zip file (once an empty bag): not an MCAP file",
+        &[("bags_tried", 1), ("bags_handled", 1)],
+    );
 }

@@ -271,3 +271,28 @@ pub fn small_chunk_writer(dir: &Path, chunk_size: u64, topics: &[(&str, &str)]) 
     }
     w
 }
+
+/// Record one case of the fault suite once its checks have passed (the workspace's
+/// `target/fault-suite/records.jsonl`, tallied by `tests/fault_suite.py`). `case` must
+/// not hold a double quote or a backslash (written as a JSON string as it is).
+#[allow(dead_code)]
+pub fn fault_case(group: &str, case: &str, figures: &[(&str, u64)]) {
+    use std::io::Write;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/fault-suite");
+    std::fs::create_dir_all(&dir).expect("target/fault-suite");
+    let figs: Vec<String> = figures
+        .iter()
+        .map(|(k, v)| format!("\"{k}\": {v}"))
+        .collect();
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(dir.join("records.jsonl"))
+        .expect("records.jsonl");
+    writeln!(
+        f,
+        "{{\"group\": \"{group}\", \"case\": \"{case}\", \"figures\": {{{}}}}}",
+        figs.join(", ")
+    )
+    .expect("records.jsonl");
+}
