@@ -70,7 +70,8 @@ pub struct FaultReport {
 const BLIND_WINDOW: u64 = 400;
 
 /// Publish bad commands for every revolution seen, for `seconds`; when nothing is heard
-/// (a secured loop), a rogue command and a `hold` for each revolution number in turn.
+/// (a secured loop), the same five commands and two zero HubHarmonics (one for
+/// revolution 1e12) for each revolution number in turn.
 /// The participant is secured with `enclave` when ROS_SECURITY_ENABLE says so (a peer
 /// with valid certificates but not the controller's permissions).
 pub fn run(seconds: f64, enclave: Option<&str>) -> Result<FaultReport, String> {
@@ -123,8 +124,22 @@ pub fn run(seconds: f64, enclave: Option<&str>) -> Result<FaultReport, String> {
             }
             _ if report.heard == 0 && start.elapsed() > Duration::from_secs(1) => {
                 if let Some(p) = &publ {
-                    for c in bad_commands(guess).into_iter().take(2) {
+                    for c in bad_commands(guess) {
                         p.publish(c).map_err(|e| format!("{e:?}"))?;
+                        report.sent += 1;
+                        report.blind += 1;
+                    }
+                }
+                if let Some(p) = &publ_hh {
+                    // No real loads to copy: zero harmonics, for the guessed revolution
+                    // and for revolution 1e12.
+                    for revolution in [guess, 1_000_000_000_000] {
+                        let h = HubHarmonics {
+                            revolution,
+                            blades: 4,
+                            ..Default::default()
+                        };
+                        p.publish(h).map_err(|e| format!("{e:?}"))?;
                         report.sent += 1;
                         report.blind += 1;
                     }

@@ -110,6 +110,11 @@ fn dds_loop_scenarios() {
             "the controller held after convergence.max_steps = 1 steps without converging",
         ),
         (
+            // Hub loads buried in noise (1.0 W): the controller runs out of steps.
+            &["rotor_sim:measurement.hub_noise:=1.0"][..],
+            "the controller held after convergence.max_steps = 10 steps without converging",
+        ),
+        (
             &[
                 "rotor_sim:lockstep.delta_max_deg:=5",
                 "rotor_sim:lockstep.timeout_s:=3",
@@ -236,8 +241,9 @@ fn dds_loop_scenarios() {
     //     beside three rogue peers: one without certificates, one with a controller's
     //     certificate of another keystore (another CA), and one with a valid /acf/observer certificate
     //     of the loop's own keystore. The first two cannot join: they hear no
-    //     revolution and their blind commands (a 0.9 rad command and a `hold` for each
-    //     revolution number in turn) reach nobody, not even the recorder. The observer
+    //     revolution and what they send blind (for each revolution number in turn the
+    //     five commands of acf fault and two HubHarmonics) reaches nobody, not even the
+    //     recorder. The observer
     //     hears the loop but DDS Security refuses it the writers of acf/flap_command and
     //     rotor/hub_harmonics. The loop ends at the in-process result.
     let d_sec = out_dir("secure");
@@ -329,11 +335,11 @@ fn dds_loop_scenarios() {
     }
     for (case, n) in [
         (
-            "secured loop: a peer without certificates, blind 0.9 rad commands and holds",
+            "secured loop: a peer without certificates, blind rogue commands, holds and HubHarmonics",
             blind[0],
         ),
         (
-            "secured loop: a controller certificate of another CA, blind commands",
+            "secured loop: a controller certificate of another CA, blind commands and HubHarmonics",
             blind[1],
         ),
         (

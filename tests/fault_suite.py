@@ -22,8 +22,8 @@ EXPECTED = {
     "rogue inputs": [
         "unsecured loop: a foreign node's 0.9 rad command, hold, malformed commands and forged HubHarmonics",
         "two runs on one DDS domain: each takes only its own nodes' messages",
-        "secured loop: a peer without certificates, blind 0.9 rad commands and holds",
-        "secured loop: a controller certificate of another CA, blind commands",
+        "secured loop: a peer without certificates, blind rogue commands, holds and HubHarmonics",
+        "secured loop: a controller certificate of another CA, blind commands and HubHarmonics",
         "secured loop: the keystore's observer asks for the command and harmonics writers",
         "invalid ROS_DOMAIN_ID (abc, -1, 300, 1.5): exit 2 naming it",
         "acf bag play --rate 1e-30, nan, -1, inf, fast: exit 2 naming it",
@@ -32,6 +32,7 @@ EXPECTED = {
     "honest exit status": [
         "-p rotor_sim:run.max_revolutions:=12: exit 1, the same status over DDS and in one process",
         "-p acf_controller:convergence.max_steps:=1: exit 1, the same status over DDS and in one process",
+        "-p rotor_sim:measurement.hub_noise:=1.0: exit 1, the same status over DDS and in one process",
         "-p rotor_sim:lockstep.delta_max_deg:=5 rotor_sim:lockstep.timeout_s:=3: exit 1, the same status over DDS and in one process",
     ],
     "faults survived": [
