@@ -103,7 +103,12 @@ impl MessageSink for BagSink {
     fn samples(&mut self, m: &RevolutionSamples) {
         self.put("/rotor/revolution", stamp_ns(&m.header), m);
         if let Some(w) = self.writer.as_mut() {
-            let _ = w.flush();
+            // A full disk shows first here, where the chunk goes to the file: keep
+            // that error, not the "write after a failed write" of the next message.
+            if let Err(e) = w.flush() {
+                self.error = Some(format!("bag write (chunk after /rotor/revolution): {e}"));
+                self.writer = None;
+            }
         }
     }
     fn trim(&mut self, m: &TrimState) {

@@ -228,8 +228,14 @@ impl Subscriptions {
         );
         if got > before {
             // A chunk per revolution: a recorder killed mid-run leaves a bag
-            // readable up to the last complete revolution.
-            let _ = w.flush();
+            // readable up to the last complete revolution. A full disk shows first
+            // here: keep that error, not the next write's "after a failed write".
+            if let Err(e) = w.flush() {
+                if let Ok(mut s) = sh.lock() {
+                    s.bag_error
+                        .get_or_insert(format!("bag write (chunk after /rotor/revolution): {e}"));
+                }
+            }
         }
         if let Ok(s) = sh.lock() {
             *last_sim_ns = (*last_sim_ns).max(

@@ -1,6 +1,6 @@
 //! Fault injection for the lockstep: a foreign node that answers every revolution
 //! before the controller can, with malformed FlapCommands (NaN amplitude, wrong
-//! harmonic count, stale revolution), a valid but foreign one (0.9 rad, far beyond the
+//! harmonic count, stale revolution, 20,000 zero harmonics), a valid but foreign one (0.9 rad, far beyond the
 //! controller's limits), a foreign `hold`, and forged HubHarmonics (revolution 1e12,
 //! and the real loads times 3), to show the loop takes none of them and goes on to
 //! the same result.
@@ -10,7 +10,8 @@ use acf_ros::ros2_client::{NodeName, NodeOptions};
 use acf_ros::topics::{FLAP_COMMAND, HUB_HARMONICS, REVOLUTION};
 use std::time::{Duration, Instant};
 
-/// The three malformed commands sent for revolution `next`.
+/// The commands sent for revolution `next`: a rogue 0.9 rad command, a `hold`, and
+/// four malformed ones (NaN, wrong count, stale, 20,000 harmonics).
 pub fn bad_commands(next: u64) -> Vec<FlapCommand> {
     let base = FlapCommand {
         for_revolution: next,
@@ -30,11 +31,17 @@ pub fn bad_commands(next: u64) -> Vec<FlapCommand> {
     let mut rogue = base.clone();
     rogue.cos_rad = vec![0.9; 4];
     rogue.sin_rad = vec![0.0; 4];
+    // Zero amplitude on 20,000 harmonics: once flown, now refused (above 50/rev, and
+    // not the controller's declared harmonics).
+    let mut many = base.clone();
+    many.harmonics = (1..=20_000).collect();
+    many.cos_rad = vec![0.0; 20_000];
+    many.sin_rad = vec![0.0; 20_000];
     let mut hold = base;
     hold.mode = "hold".into();
     hold.cos_rad = vec![0.0; 4];
     hold.sin_rad = vec![0.0; 4];
-    vec![rogue, hold, nan, count, stale]
+    vec![rogue, hold, nan, count, stale, many]
 }
 
 /// Forged HubHarmonics for revolution `s`: one far ahead (revolution 1e12), one with
@@ -70,7 +77,7 @@ pub struct FaultReport {
 const BLIND_WINDOW: u64 = 400;
 
 /// Publish bad commands for every revolution seen, for `seconds`; when nothing is heard
-/// (a secured loop), the same five commands and two zero HubHarmonics (one for
+/// (a secured loop), the same six commands and two zero HubHarmonics (one for
 /// revolution 1e12) for each revolution number in turn.
 /// The participant is secured with `enclave` when ROS_SECURITY_ENABLE says so (a peer
 /// with valid certificates but not the controller's permissions).
@@ -124,7 +131,12 @@ pub fn run(seconds: f64, enclave: Option<&str>) -> Result<FaultReport, String> {
             }
             _ if report.heard == 0 && start.elapsed() > Duration::from_secs(1) => {
                 if let Some(p) = &publ {
-                    for c in bad_commands(guess) {
+                    // The 320 KB one of 20,000 harmonics for every 100th guess only, so
+                    // the flood stays within what loopback carries.
+                    for c in bad_commands(guess)
+                        .into_iter()
+                        .filter(|c| c.harmonics.len() < 100 || guess % 100 == 0)
+                    {
                         p.publish(c).map_err(|e| format!("{e:?}"))?;
                         report.sent += 1;
                         report.blind += 1;

@@ -158,3 +158,68 @@ fn a_cut_bag_is_repaired_into_one_every_reader_opens() {
         &[("bags_tried", 1), ("bags_handled", 1), ("data_lost", 0)],
     );
 }
+
+/// A full disk (a 3 MB tmpfs in a private mount namespace, `unshare -rm`): the run
+/// still prints its result table, names the first error (the disk full, not the
+/// "write after a failed write" of the messages after it), leaves no empty
+/// summary.json, and the bag keeps, readable, the revolutions written before.
+#[test]
+fn a_full_disk_keeps_the_table_and_names_the_first_error() {
+    let d = dir("disk_full");
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(d.join("mnt")).unwrap();
+    std::fs::create_dir_all(d.join("kept")).unwrap();
+    let params = format!(
+        "{}/params/mu030_qs_uniform.yaml",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let script = format!(
+        "mount -t tmpfs -o size=3m tmpfs '{m}' || exit 99; \
+         '{ACF}' run '{params}' --in-process --quiet --out-dir '{m}'; rc=$?; \
+         cp -r '{m}'/* '{k}/'; exit $rc",
+        m = d.join("mnt").display(),
+        k = d.join("kept").display(),
+    );
+    let o = Command::new("unshare")
+        .args(["-rm", "sh", "-c", &script])
+        .output()
+        .unwrap();
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert_ne!(o.status.code(), Some(99), "cannot mount a tmpfs: {err}");
+    assert_eq!(o.status.code(), Some(1), "{out}\n{err}");
+    assert!(out.contains("sqrt(J_z)"), "no result table:\n{out}");
+    let status = out.lines().next().unwrap_or("");
+    assert!(
+        status.contains("No space left on device")
+            && !status.contains("after a write method failed"),
+        "the status does not name the first error: {status}"
+    );
+    let run = std::fs::read_dir(d.join("kept"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.is_dir())
+        .expect("no run directory");
+    let summary = run.join("summary.json");
+    if summary.exists() {
+        let text = std::fs::read_to_string(&summary).unwrap();
+        assert!(
+            serde_json::from_str::<serde_json::Value>(&text).is_ok(),
+            "a partial summary.json was left: {} bytes",
+            text.len()
+        );
+    }
+    let kept = acf_bag::read_messages(&run).expect("the bag before the disk filled is readable");
+    let revs = kept
+        .iter()
+        .filter(|(t, _, _)| t == "/rotor/revolution")
+        .count() as u64;
+    assert!(revs > 0, "no revolution kept");
+    common::fault_case(
+        "faults survived",
+        "disk full: the table printed, the first error named, no partial summary.json, the bag readable to the full disk",
+        &[("revolutions_in_bag", revs)],
+    );
+}

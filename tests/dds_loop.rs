@@ -242,7 +242,7 @@ fn dds_loop_scenarios() {
     //     certificate of another keystore (another CA), and one with a valid /acf/observer certificate
     //     of the loop's own keystore. The first two cannot join: they hear no
     //     revolution and what they send blind (for each revolution number in turn the
-    //     five commands of acf fault and two HubHarmonics) reaches nobody, not even the
+    //     six commands of acf fault and two HubHarmonics) reaches nobody, not even the
     //     recorder. The observer
     //     hears the loop but DDS Security refuses it the writers of acf/flap_command and
     //     rotor/hub_harmonics. The loop ends at the in-process result.

@@ -40,6 +40,8 @@ EXPECTED = {
         "kill -9 of the launcher: its three nodes die with it (parent-death signal)",
         "SIGINT in one process: status interrupted, exit 130, bag finished",
         "SIGTERM to the DDS launcher: forwarded, nodes stopped, status interrupted, bag finished",
+        "Ctrl-C to the process group of a DDS run (launchers and nodes): status interrupted, bag finished",
+        "disk full: the table printed, the first error named, no partial summary.json, the bag readable to the full disk",
     ],
     "bags corrupted": [
         "a flipped bit (bag info, report) and a file that is not MCAP: exit 1 naming file and byte",

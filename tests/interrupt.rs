@@ -28,22 +28,42 @@ fn interrupted_run(
     sig: i32,
     after: Duration,
 ) -> (Option<i32>, PathBuf) {
+    signalled_run(name, extra, sig, after, false)
+}
+
+/// [`interrupted_run`], the signal sent to the run's whole process group when `group`
+/// (the run leads a group of its own, as a shell's foreground job does: Ctrl-C).
+fn signalled_run(
+    name: &str,
+    extra: &[&str],
+    sig: i32,
+    after: Duration,
+    group: bool,
+) -> (Option<i32>, PathBuf) {
+    use std::os::unix::process::CommandExt;
     let out = out_dir(name);
-    let mut child = Command::new(ACF)
-        .args([
-            "run",
-            &format!("{ROOT}/params/mu030_qs_uniform.yaml"),
-            "--quiet",
-        ])
-        .args(["-p", "rotor_sim:run.realtime:=true", "--out-dir"])
-        .arg(&out)
-        .args(extra)
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut cmd = Command::new(ACF);
+    cmd.args([
+        "run",
+        &format!("{ROOT}/params/mu030_qs_uniform.yaml"),
+        "--quiet",
+    ])
+    .args(["-p", "rotor_sim:run.realtime:=true", "--out-dir"])
+    .arg(&out)
+    .args(extra)
+    .stdout(Stdio::null());
+    if group {
+        cmd.process_group(0);
+    }
+    let mut child = cmd.spawn().unwrap();
     std::thread::sleep(after);
-    // SAFETY: kill(2) on the pid of the child this test spawned and has not reaped.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, sig) }, 0);
+    let pid = child.id() as i32;
+    // SAFETY: kill(2) on the child this test spawned and has not reaped, or on the
+    // process group it leads (its own processes only).
+    assert_eq!(
+        unsafe { libc::kill(if group { -pid } else { pid }, sig) },
+        0
+    );
     let code = child.wait().unwrap().code();
     let run = std::fs::read_dir(&out)
         .unwrap()
@@ -148,5 +168,24 @@ fn sigterm_to_the_dds_launcher_is_forwarded() {
     record(
         "SIGTERM to the DDS launcher: forwarded, nodes stopped, status interrupted, bag finished",
         figures,
+    );
+}
+
+/// Ctrl-C at a terminal: SIGINT to the run's whole process group, the launchers and the
+/// nodes at once (it used to leave no summary and no metadata.yaml). The run still ends
+/// `interrupted`, exit 130, with its bag finished.
+#[test]
+fn ctrl_c_to_the_process_group_of_a_dds_run() {
+    let (code, run) = signalled_run(
+        "interrupt_dds_group",
+        &[],
+        libc::SIGINT,
+        Duration::from_secs(6),
+        true,
+    );
+    assert_eq!(code, Some(130));
+    record(
+        "Ctrl-C to the process group of a DDS run (launchers and nodes): status interrupted, bag finished",
+        check_outputs(&run),
     );
 }

@@ -66,7 +66,17 @@ impl fmt::Display for BagError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             BagError::Io(e) => write!(f, "bag i/o error: {e}"),
-            BagError::Mcap(e) => write!(f, "mcap error: {e}"),
+            BagError::Mcap(e) => {
+                // The mcap crate's own text hides the cause ("I/O error from writing"):
+                // name it, e.g. "No space left on device".
+                write!(f, "mcap error: {e}")?;
+                let mut cause = std::error::Error::source(e);
+                while let Some(c) = cause {
+                    write!(f, ": {c}")?;
+                    cause = c.source();
+                }
+                Ok(())
+            }
             BagError::Cdr(e) => write!(f, "cdr error: {e}"),
             BagError::BagExists(p) => write!(f, "{} already holds a bag", p.display()),
             BagError::UnknownType(t) => write!(f, "no message definition for type {t}"),
