@@ -480,6 +480,9 @@ pub fn run_dds(
         .map_err(|e| format!("cannot create the bag in {}: {e}", dir.display()))?;
     add_topics(&mut writer).map_err(|e| format!("bag topics: {e}"))?;
     let recorder = Recorder::start(writer, case.controller.w_z, Accept::Pending)?;
+    if let Ok(mut s) = recorder.shared.lock() {
+        s.record.declared_limits = Some(case.run.declared_limits.clone());
+    }
     let params = case
         .params_file
         .canonicalize()

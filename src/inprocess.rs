@@ -110,6 +110,7 @@ pub fn run_closed_loop_into(
     sink: &mut dyn MessageSink,
 ) -> MessageRecord {
     let mut rec = MessageRecord::new(case.controller.w_z);
+    rec.declared_limits = Some(case.run.declared_limits.clone());
     let mut task = match RotorTask::new(case.rotor.clone(), case.scaling, case.run.clone()) {
         Ok(t) => t,
         Err(e) => {

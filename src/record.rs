@@ -92,6 +92,11 @@ pub struct MessageRecord {
     pub foreign_messages: BTreeMap<String, u64>,
     /// The loop ran under DDS Security (`acf run --secure`).
     pub dds_security: bool,
+    /// The flap limits rotor_sim enforces (the controller's declared ones), to count
+    /// the loop's own commands beyond them.
+    pub declared_limits: Option<rotor_sim_node::lockstep::DeclaredLimits>,
+    /// The loop's FlapCommands beyond `declared_limits`, which rotor_sim refused.
+    pub commands_beyond_limits: u64,
 }
 
 impl MessageRecord {
@@ -148,6 +153,11 @@ impl MessageRecord {
 
     /// A FlapCommand.
     pub fn on_command(&mut self, c: &FlapCommand) {
+        if let Some(l) = &self.declared_limits {
+            if l.violation(c).is_some() {
+                self.commands_beyond_limits += 1;
+            }
+        }
         if self
             .last_command
             .as_ref()

@@ -114,7 +114,8 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
                     "blade_mass_per_length_kg_m": case.scaling.mass_per_length_kg_m},
         "dds_security": {"enabled": rec.dds_security},
         "refused": {"foreign_messages": rec.foreign_messages.clone(),
-                    "foreign_total": rec.foreign_messages.values().sum::<u64>()},
+                    "foreign_total": rec.foreign_messages.values().sum::<u64>(),
+                    "commands_beyond_declared_limits": rec.commands_beyond_limits},
         "status": rec.error.clone().unwrap_or_else(|| "ok".into()),
         "history": history_json(rec),
     })

@@ -220,6 +220,6 @@ fn a_full_disk_keeps_the_table_and_names_the_first_error() {
     common::fault_case(
         "faults survived",
         "disk full: the table printed, the first error named, no partial summary.json, the bag readable to the full disk",
-        &[("revolutions_in_bag", revs)],
+        &[("revolutions_kept_before_full", revs)],
     );
 }

@@ -141,6 +141,13 @@ fn dds_loop_scenarios() {
             let s = summary(&only_run_dir(&d));
             let status = s["status"].as_str().unwrap().to_string();
             assert!(status.starts_with(expect), "{name}: {status}");
+            let beyond = s["refused"]["commands_beyond_declared_limits"].as_u64();
+            let want = u64::from(flag.contains("delta_max_deg"));
+            assert_eq!(
+                beyond,
+                Some(want),
+                "{name}: commands beyond the declared limits"
+            );
             stopped.push(status);
         }
         assert_eq!(

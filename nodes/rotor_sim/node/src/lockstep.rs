@@ -46,7 +46,7 @@ const LIMIT_TOLERANCE: f64 = 1e-6;
 
 impl DeclaredLimits {
     /// Why a command's flap is outside the limits, or `None`.
-    fn violation(&self, cmd: &FlapCommand) -> Option<String> {
+    pub fn violation(&self, cmd: &FlapCommand) -> Option<String> {
         if !self.harmonics.is_empty() {
             if let Some(h) = cmd.harmonics.iter().find(|h| !self.harmonics.contains(h)) {
                 return Some(format!(
