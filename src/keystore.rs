@@ -188,6 +188,15 @@ pub fn governance_xml() -> String {
     .to_string()
 }
 
+/// The `<domains>` of a permissions rule: every ROS 2 domain id.
+const DOMAINS: &str = "        <domains>
+          <id_range>
+            <min>0</min>
+            <max>232</max>
+          </id_range>
+        </domains>
+";
+
 /// The permissions document of `enclave`: a deny rule for the loop topics other
 /// enclaves own, then publish and subscribe anything, valid from `not_before` to
 /// `not_after` (`YYYY-MM-DDTHH:MM:SS`, UTC).
@@ -202,13 +211,7 @@ pub fn permissions_xml(enclave: &str, not_before: &str, not_after: &str) -> Stri
     } else {
         format!(
             r#"      <deny_rule>
-        <domains>
-          <id_range>
-            <min>0</min>
-            <max>232</max>
-          </id_range>
-        </domains>
-        <publish>
+{DOMAINS}        <publish>
           <topics>
 {}
           </topics>
@@ -230,13 +233,7 @@ pub fn permissions_xml(enclave: &str, not_before: &str, not_after: &str) -> Stri
         <not_after>{not_after}</not_after>
       </validity>
 {deny}      <allow_rule>
-        <domains>
-          <id_range>
-            <min>0</min>
-            <max>232</max>
-          </id_range>
-        </domains>
-        <publish>
+{DOMAINS}        <publish>
           <topics>
             <topic>*</topic>
           </topics>
