@@ -135,8 +135,10 @@ fn info(bag: &Path) -> ExitCode {
             }
             println!("Topic information:");
             for (t, ty, n, _, _) in &i.topics {
+                // rosbag2's columns, then the topic's serialized size (before zstd).
+                let mib = i.topic_bytes.get(t).copied().unwrap_or(0) as f64 / 1048576.0;
                 println!(
-                    "  Topic: {t:<22} | Type: {ty:<32} | Count: {n:<6} | Serialization Format: cdr"
+                    "  Topic: {t:<22} | Type: {ty:<32} | Count: {n:<6} | Serialization Format: cdr | Size: {mib:.2} MiB"
                 );
             }
             ExitCode::SUCCESS

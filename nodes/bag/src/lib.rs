@@ -810,6 +810,8 @@ pub struct BagInfo {
     pub files: Vec<(PathBuf, u64)>,
     /// Files without footer (their writer died), read up to the fault shown.
     pub truncated: Vec<(PathBuf, scan::Fault)>,
+    /// Serialized (CDR, before compression) bytes of each topic's messages, by topic.
+    pub topic_bytes: std::collections::BTreeMap<String, u64>,
 }
 
 /// Summarize a bag directory by reading its messages (also a bag whose writer died).
@@ -831,6 +833,7 @@ pub fn info(dir: &Path) -> Result<BagInfo, BagError> {
             e.1 += 1;
             e.2 = e.2.min(m.log_time);
             e.3 = e.3.max(m.log_time);
+            *out.topic_bytes.entry(m.channel.topic.clone()).or_insert(0) += m.data.len() as u64;
             out.messages += 1;
             out.start_ns = out.start_ns.min(m.log_time);
             out.end_ns = out.end_ns.max(m.log_time);
