@@ -11,6 +11,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/FlapCommand.msg"
   "msg/TrimState.msg"
   "msg/ControllerStatus.msg"
+  "msg/RotorState.msg"
   DEPENDENCIES std_msgs
 )
 

@@ -292,3 +292,18 @@ fn each_parameter_key_is_written_once() {
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
+
+/// colcon builds only the messages msg/CMakeLists.txt names: every msg/msg/*.msg must
+/// be there, or a ROS 2 user cannot decode its topic (RotorState was missing).
+#[test]
+fn every_message_is_in_the_colcon_build() {
+    let cmake = std::fs::read_to_string(root().join("msg/CMakeLists.txt")).unwrap();
+    let mut missing = Vec::new();
+    for e in std::fs::read_dir(root().join("msg/msg")).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".msg") && !cmake.contains(&format!("\"msg/{name}\"")) {
+            missing.push(name);
+        }
+    }
+    assert!(missing.is_empty(), "msg/CMakeLists.txt omits {missing:?}");
+}
