@@ -1,9 +1,10 @@
 //! Fault injection for the lockstep: a foreign node that answers every revolution
 //! before the controller can, with malformed FlapCommands (NaN amplitude, wrong
-//! harmonic count, stale revolution, 20,000 zero harmonics), a valid but foreign one (0.9 rad, far beyond the
-//! controller's limits), a foreign `hold`, and forged HubHarmonics (revolution 1e12,
-//! and the real loads times 3), to show the loop takes none of them and goes on to
-//! the same result.
+//! harmonic count, stale revolution, 20,000 zero harmonics), a valid but foreign one
+//! (0.9 rad, far beyond the controller's limits), a foreign `hold`, and forged
+//! HubHarmonics (revolution 1e12, and the real loads times 3), to show the loop takes
+//! none of them and goes on to the same result. A loop it cannot hear (DDS Security)
+//! gets the same sent blind.
 
 use acf_msgs::{FlapCommand, HubHarmonics, RevolutionSamples};
 use acf_ros::ros2_client::{NodeName, NodeOptions};
