@@ -57,11 +57,16 @@ EXPECTED = {
 
 def main() -> int:
     records = {}
+    bad_lines = 0
     if RECORDS.exists():
         for line in RECORDS.read_text().splitlines():
             if line.strip():
-                r = json.loads(line)
-                records[(r["group"], r["case"])] = r["figures"]
+                try:
+                    r = json.loads(line)
+                    records[(r["group"], r["case"])] = r["figures"]
+                except (ValueError, KeyError, TypeError):
+                    bad_lines += 1
+                    print(f"fault suite: unreadable record: {line[:200]}")
     passed = failed = 0
     totals = {}
     print(f"fault suite: {RECORDS.relative_to(ROOT)}")
@@ -92,6 +97,9 @@ def main() -> int:
         f"(revolutions flown {t('revolutions_flown')}, in the bags {t('revolutions_in_bag')}, "
         f"nodes left behind {t('nodes_left')}); data lost {t('data_lost')}"
     )
+    if bad_lines:
+        failed += 1
+        print(f"  FAIL  {bad_lines} unreadable records")
     print(f"{passed} passed, {failed} failed")
     return 1 if failed else 0
 

@@ -60,5 +60,8 @@ pub fn fault_case(group: &str, case: &str, figures: &[(&str, u64)]) {
         .append(true)
         .open(dir.join("records.jsonl"))
         .expect("records.jsonl");
-    writeln!(f, "{line}").expect("records.jsonl");
+    // One write(2) per line: tests run in parallel, and an O_APPEND write of a whole
+    // line is not interleaved with another's (writeln! may write in pieces).
+    f.write_all(format!("{line}\n").as_bytes())
+        .expect("records.jsonl");
 }

@@ -289,10 +289,10 @@ pub fn fault_case(group: &str, case: &str, figures: &[(&str, u64)]) {
         .append(true)
         .open(dir.join("records.jsonl"))
         .expect("records.jsonl");
-    writeln!(
-        f,
-        "{{\"group\": \"{group}\", \"case\": \"{case}\", \"figures\": {{{}}}}}",
+    // One write(2) per line: tests run in parallel (see the workspace's tests/common).
+    let line = format!(
+        "{{\"group\": \"{group}\", \"case\": \"{case}\", \"figures\": {{{}}}}}\n",
         figs.join(", ")
-    )
-    .expect("records.jsonl");
+    );
+    f.write_all(line.as_bytes()).expect("records.jsonl");
 }
