@@ -17,6 +17,7 @@ pub mod play;
 pub mod plots;
 pub mod record;
 pub mod report;
+pub mod shard;
 pub mod summary;
 pub mod sweep;
 pub mod time;

@@ -1,18 +1,24 @@
 //! `acf sweep PARAMS`: the correlation study's phase sweeps; the flags checked and
-//! resolved into [`acf::sweep::SweepArgs`], then the sweep run.
+//! resolved into [`acf::sweep::SweepArgs`], then the sweep run. `acf sweep merge
+//! PART...` joins the parts of `acf sweep --shard K/N` runs.
 
 use super::{parse_overrides, print_table_or_json, reexec_in_netns};
+use acf::shard::Shard;
 use acf::sweep::{families, numbers, SweepArgs, SweepSpec, Transport};
-use clap::Args;
+use clap::{Args, Subcommand};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Flags of `acf sweep`.
 #[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct Flags {
+    #[command(subcommand)]
+    cmd: Option<SweepCmd>,
     /// Params file (the correlation rotor: params/table2_correlation_rotor.yaml).
-    params: PathBuf,
+    #[arg(required = true)]
+    params: Option<PathBuf>,
     /// Phase step, deg (must divide 360).
     #[arg(long, default_value_t = 15.0)]
     step: f64,
@@ -55,10 +61,49 @@ pub struct Flags {
     /// Run directory (default bags/<case>-sweep-<UTC stamp>).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Fly only shard K of N (K in 1..=N): the units i with i mod N = K - 1 in the
+    /// sweep's unit order, whatever --workers is; writes OUT/part.json and the bag
+    /// instead of sweep.json (join the parts with `acf sweep merge`).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+}
+
+/// Subcommands of `acf sweep`.
+#[derive(Subcommand)]
+pub enum SweepCmd {
+    /// Join the parts of `acf sweep --shard K/N` runs (every K of one N, one sweep)
+    /// into the sweep.json, bag, plots and table one unsharded run writes.
+    Merge(MergeFlags),
+}
+
+/// Flags of `acf sweep merge`.
+#[derive(Args)]
+pub struct MergeFlags {
+    /// The shards' part.json files (or their run directories).
+    #[arg(required = true, value_name = "PART")]
+    parts: Vec<PathBuf>,
+    /// Output directory (default bags/<case>-sweep-<UTC stamp>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print sweep.json instead of the table.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Run the sweep; exit 2 on bad flags or parameters, 1 if the sweep failed.
 pub fn run(a: Flags) -> ExitCode {
+    if let Some(SweepCmd::Merge(m)) = a.cmd {
+        return print_table_or_json(
+            "acf sweep merge",
+            acf::sweep::merge(&m.parts, m.out.as_deref()),
+            m.json,
+        );
+    }
+    // Before the network namespace: a bad --shard is refused at once.
+    if let Some(Err(e)) = a.shard.as_deref().map(Shard::parse) {
+        eprintln!("acf sweep: {e}");
+        return ExitCode::from(2);
+    }
     if !a.in_process && !a.no_netns {
         if let Some(code) = reexec_in_netns("acf sweep") {
             return code;
@@ -101,7 +146,7 @@ fn resolve(a: Flags) -> Result<SweepArgs, String> {
             max_point_revs: 60,
             max_trim_revs: 400,
         },
-        params: a.params,
+        params: a.params.ok_or("give the params file")?,
         workers: a.workers,
         transport: if a.in_process {
             Transport::InProcess
@@ -111,5 +156,6 @@ fn resolve(a: Flags) -> Result<SweepArgs, String> {
         out: a.out,
         quiet: a.quiet,
         tty: std::io::stderr().is_terminal(),
+        shard: a.shard.as_deref().map(Shard::parse).transpose()?,
     })
 }

@@ -78,6 +78,18 @@ impl SweepBag {
         }
     }
 
+    /// Write one CDR payload as read from another bag (`acf sweep merge`), on a topic
+    /// of a unit already added.
+    pub fn put_cdr(&self, topic: &str, log_time_ns: u64, cdr: &[u8]) {
+        if let Ok(mut g) = self.writer.lock() {
+            if let Some(w) = g.as_mut() {
+                if let Err(e) = w.write_cdr(topic, log_time_ns, cdr) {
+                    self.fail(format!("bag write on {topic}: {e}"));
+                }
+            }
+        }
+    }
+
     /// Finish the bag; returns the messages written or the first error.
     pub fn finish(self) -> Result<u64, String> {
         if let Some(e) = self.error.into_inner().ok().flatten() {

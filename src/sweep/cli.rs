@@ -1,12 +1,15 @@
 //! The `acf sweep` command: parse the sweep, load each family's case, fly the units
-//! with a progress bar, then write sweep.json, the plots and a table.
+//! with a progress bar, then write sweep.json, the plots and a table; or, for one
+//! shard (`--shard K/N`), fly its share of the units and write part.json.
 
 use super::bag::SweepBag;
-use super::json::sweep_json;
+use super::json::{sweep_head, sweep_json};
+use super::part::{identity, part_json, ShardRun, PART_FILE};
 use super::plots::write_sweep_plots;
 use super::pool::{run_sweep, Pool, Transport};
-use super::spec::{family_case, Family, SweepSpec};
+use super::spec::{family_case, Family, SweepSpec, Unit};
 use super::table::table;
+use crate::shard::Shard;
 use acf_common::ParamValue;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::{Path, PathBuf};
@@ -30,6 +33,8 @@ pub struct SweepArgs {
     pub quiet: bool,
     /// Progress as a bar (a terminal) or a line per unit (logs).
     pub tty: bool,
+    /// Only this shard's share of the units, into part.json instead of sweep.json.
+    pub shard: Option<Shard>,
 }
 
 /// Parse "0.2,0.4" into numbers, naming the option on error.
@@ -76,10 +81,19 @@ pub fn families(models: &str, cf_qs: &str, cf_rfa: &str) -> Result<Vec<Family>, 
     Ok(out)
 }
 
+/// The units to fly, with their canonical index: all, or the shard's share.
+fn selected_units(a: &SweepArgs) -> Vec<(usize, Unit)> {
+    a.spec
+        .units()
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| a.shard.is_none_or(|s| s.owns(*i)))
+        .collect()
+}
+
 /// A bar over every point of the sweep on a terminal, else hidden.
-fn progress_bar(a: &SweepArgs) -> ProgressBar {
-    let units = a.spec.units();
-    let total = (units.len() * a.spec.phases_deg.len()) as u64;
+fn progress_bar(a: &SweepArgs, units: usize) -> ProgressBar {
+    let total = (units * a.spec.phases_deg.len()) as u64;
     let bar = if a.quiet || !a.tty {
         ProgressBar::hidden()
     } else {
@@ -106,7 +120,9 @@ pub fn run(a: &SweepArgs) -> Result<(String, serde_json::Value, Vec<PathBuf>), S
         Path::new("bags").join(format!("{name}-sweep-{}", crate::time::utc_stamp()))
     });
     let bag = SweepBag::create(&dir)?;
-    let bar = progress_bar(a);
+    let selected = selected_units(a);
+    let units: Vec<Unit> = selected.iter().map(|(_, u)| u.clone()).collect();
+    let bar = progress_bar(a, units.len());
     let tick = |unit: &str, phase: Option<usize>, revs: u64| match phase {
         None => bar.set_message(format!("{unit}: trimming, rev {revs}")),
         Some(p) => {
@@ -133,6 +149,7 @@ pub fn run(a: &SweepArgs) -> Result<(String, serde_json::Value, Vec<PathBuf>), S
         &cases,
         &text,
         &a.spec,
+        &units,
         Pool {
             workers: a.workers,
             transport: a.transport,
@@ -144,6 +161,11 @@ pub fn run(a: &SweepArgs) -> Result<(String, serde_json::Value, Vec<PathBuf>), S
     bar.finish_and_clear();
     let seconds = t0.elapsed().as_secs_f64();
     let bag_result = bag.finish();
+    if let Some(shard) = a.shard {
+        return finish_shard(
+            a, shard, &cases, &text, &selected, results, errors, bag_result, seconds, &dir,
+        );
+    }
     let mut json = sweep_json(&cases[0], &a.spec, &results, seconds);
     json["transport"] = serde_json::json!(match a.transport {
         Transport::InProcess => "in_process",
@@ -184,4 +206,74 @@ pub fn run(a: &SweepArgs) -> Result<(String, serde_json::Value, Vec<PathBuf>), S
         ));
     }
     Ok((t, json, files))
+}
+
+/// A shard's end: part.json (written whatever happened to the units), the table of its
+/// units, and the error when a unit or the bag failed.
+#[allow(clippy::too_many_arguments)]
+fn finish_shard(
+    a: &SweepArgs,
+    shard: Shard,
+    cases: &[crate::case::Case],
+    text: &[(String, String, String)],
+    selected: &[(usize, Unit)],
+    results: Vec<super::unit::UnitResult>,
+    mut errors: Vec<String>,
+    bag_result: Result<u64, String>,
+    seconds: f64,
+    dir: &Path,
+) -> Result<(String, serde_json::Value, Vec<PathBuf>), String> {
+    if let Err(e) = &bag_result {
+        errors.push(e.clone());
+    }
+    let indexed: Vec<(usize, super::unit::UnitResult)> = results
+        .into_iter()
+        .map(|r| {
+            let i = selected
+                .iter()
+                .find(|(_, u)| u.name == r.unit.name)
+                .map_or(usize::MAX, |(i, _)| *i);
+            (i, r)
+        })
+        .collect();
+    let transport = match a.transport {
+        Transport::InProcess => "in_process",
+        Transport::Dds => "dds",
+    };
+    let json = part_json(&ShardRun {
+        shard,
+        identity: identity(cases, &a.spec, text, &crate::summary::git_commit()),
+        head: sweep_head(&cases[0], &a.spec),
+        results: &indexed,
+        errors: &errors,
+        seconds,
+        workers: a.workers,
+        transport,
+    });
+    let path = dir.join(PART_FILE);
+    std::fs::write(
+        &path,
+        serde_json::to_string_pretty(&json).unwrap_or_default(),
+    )
+    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let done: Vec<super::unit::UnitResult> = indexed.into_iter().map(|(_, r)| r).collect();
+    let mut t = table(&a.spec, &done);
+    t += &format!(
+        "shard {}: {} of {} units, {} s wall, {} worker(s), {transport}\npart: {}\n",
+        shard.text(),
+        done.len(),
+        a.spec.units().len(),
+        seconds.round(),
+        a.workers,
+        path.display()
+    );
+    if !errors.is_empty() {
+        print!("{t}");
+        return Err(format!(
+            "{} (the units done, the bag and {PART_FILE} are in {})",
+            errors.join("; "),
+            dir.display()
+        ));
+    }
+    Ok((t, json, Vec::new()))
 }

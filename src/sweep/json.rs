@@ -9,6 +9,15 @@ use serde_json::{json, Value};
 /// sweep.json: per family (aero model, C_f) and harmonic: phases, per-blade amplitudes
 /// and complex harmonics, the baseline, and the superposition fit.
 pub fn sweep_json(case: &Case, spec: &SweepSpec, results: &[UnitResult], seconds: f64) -> Value {
+    let mut v = sweep_head(case, spec);
+    v["wall_time_s"] = json!(seconds);
+    v["families"] = families_json(spec, results);
+    v
+}
+
+/// The families of sweep.json from the units flown (those of a family in unit order):
+/// what `acf sweep merge` recomputes from the parts.
+pub fn families_json(spec: &SweepSpec, results: &[UnitResult]) -> Value {
     let mut families = Vec::new();
     for (f, fam) in spec.families.iter().enumerate() {
         let mut hs = Vec::new();
@@ -75,6 +84,13 @@ pub fn sweep_json(case: &Case, spec: &SweepSpec, results: &[UnitResult], seconds
             "harmonics": hs,
         }));
     }
+    json!(families)
+}
+
+/// The fields of sweep.json that come from the case and the spec alone (all but
+/// `families`, `wall_time_s` and what `cli` adds about the run): the same in every
+/// shard of a sweep.
+pub fn sweep_head(case: &Case, spec: &SweepSpec) -> Value {
     json!({
         "case": case.name,
         "params_file": case.params_file.display().to_string(),
@@ -88,7 +104,5 @@ pub fn sweep_json(case: &Case, spec: &SweepSpec, results: &[UnitResult], seconds
         "radius_m": case.scaling.radius_m,
         "rotor_speed_rad_s": case.scaling.omega_rad_s,
         "moment": "blade root flap bending (root_my), amplitude at i/rev",
-        "wall_time_s": seconds,
-        "families": families,
     })
 }

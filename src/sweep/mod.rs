@@ -13,8 +13,8 @@
 //! The modules in the order they build on each other (none uses one listed after it):
 //! [`spec`] (what to sweep), [`rig`] (where a unit flies), [`unit`] (one unit flown),
 //! [`fit`], [`bag`], the rigs [`in_process`] and [`dds`], [`pool`] (every unit on
-//! workers), the outputs [`json`], [`plots`] and [`table`], and [`cli`] (the
-//! `acf sweep` command).
+//! workers), the outputs [`json`], [`plots`] and [`table`], [`part`] (a shard's
+//! part.json and `acf sweep merge`), and [`cli`] (the `acf sweep` command).
 
 pub mod bag;
 pub mod cli;
@@ -22,6 +22,7 @@ pub mod dds;
 pub mod fit;
 pub mod in_process;
 pub mod json;
+pub mod part;
 pub mod plots;
 pub mod pool;
 pub mod rig;
@@ -34,7 +35,8 @@ pub use cli::{families, numbers, run, SweepArgs};
 pub use dds::{write_namespaced_params, DdsRig};
 pub use fit::{fit, Fit};
 pub use in_process::InProcessRig;
-pub use json::sweep_json;
+pub use json::{families_json, sweep_head, sweep_json};
+pub use part::{merge, PART_FILE};
 pub use plots::write_sweep_plots;
 pub use pool::{run_sweep, Pool, Transport};
 pub use rig::{Observation, Rig};

@@ -3,7 +3,7 @@
 use super::bag::SweepBag;
 use super::dds::{write_namespaced_params, DdsRig};
 use super::in_process::InProcessRig;
-use super::spec::SweepSpec;
+use super::spec::{SweepSpec, Unit};
 use super::unit::{run_unit, UnitResult};
 use crate::case::Case;
 use std::path::Path;
@@ -26,19 +26,21 @@ pub struct Pool {
     pub transport: Transport,
 }
 
-/// Run every unit of `spec` on the pool. `cases[f]` is family f's case.
-/// Returns the units flown (in unit order) and the errors of those that failed.
+/// Run `units` (all of `spec.units()`, or a shard's share of them) on the pool.
+/// `cases[f]` is family f's case. Returns the units flown (in the order of `units`)
+/// and the errors of those that failed.
+#[allow(clippy::too_many_arguments)]
 pub fn run_sweep(
     cases: &[Case],
     user_text: &[(String, String, String)],
     spec: &SweepSpec,
+    units: &[Unit],
     pool: Pool,
     bag: &SweepBag,
     run_dir: &Path,
     tick: &(dyn Fn(&str, Option<usize>, u64) + Sync),
 ) -> (Vec<UnitResult>, Vec<String>) {
     let (workers, transport) = (pool.workers, pool.transport);
-    let units = spec.units();
     if transport == Transport::Dds {
         if let Err(e) = write_namespaced_params(&cases[0].params_file, &run_dir.join("params.yaml"))
         {
