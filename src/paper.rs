@@ -8,6 +8,7 @@
 
 pub mod report;
 pub mod runner;
+pub mod shard;
 pub mod tradeoff;
 
 pub use report::write_report;

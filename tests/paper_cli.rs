@@ -199,3 +199,157 @@ fn weights_u_series_gives_the_tradeoff() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--weights-u -1"));
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The section of paper.md from `## Claims` to `## Cases`: the claims table.
+fn claims_md(dir: &std::path::Path) -> String {
+    let md = std::fs::read_to_string(dir.join("paper.md")).expect("paper.md");
+    let a = md.find("## Claims").expect("## Claims");
+    let b = md.find("## Cases").expect("## Cases");
+    md[a..b].to_string()
+}
+
+/// paper.json's cases without what changes from run to run (wall times, run
+/// directories).
+fn cases_json(dir: &std::path::Path) -> Vec<Value> {
+    let v: Value = serde_json::from_slice(&std::fs::read(dir.join("paper.json")).unwrap()).unwrap();
+    v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let mut c = c.clone();
+            let o = c.as_object_mut().unwrap();
+            o.remove("run_dir");
+            o.remove("child_wall_time_s");
+            if let Some(s) = o.get_mut("summary").and_then(Value::as_object_mut) {
+                s.remove("wall_time_s");
+            }
+            c
+        })
+        .collect()
+}
+
+/// Both uniform-inflow cases, stopped after 5 revolutions (a failed case is an outcome
+/// the report shows too), flown once as one `acf paper` and once as two `--shard`
+/// processes sharing one OUT, then `acf paper merge`d into another directory: the
+/// claims table and the cases are the same, the run directories are gathered under
+/// the merge's runs/, and paper.md says it was merged from 2 shards. A missing shard
+/// and bad --shard values are refused.
+#[test]
+fn shards_merge_into_one_report() {
+    let base = std::env::temp_dir().join(format!("acf-paper-shards-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let paper = |out: &std::path::Path, extra: &[&str]| {
+        Command::new(ACF)
+            .args([
+                "paper",
+                "--only",
+                CASE,
+                "--only",
+                "mu030_rfa_uniform_elastic",
+            ])
+            .args(["-p", "rotor_sim:run.max_revolutions:=5", "--params-dir"])
+            .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/params"))
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (full, shared, merged) = (base.join("full"), base.join("shards"), base.join("merged"));
+    let children = [
+        paper(&full, &[]),
+        paper(&shared, &["--shard", "1/2"]),
+        paper(&shared, &["--shard", "2/2"]),
+    ];
+    for c in children {
+        let o = c.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "the cases stop early: {err}");
+    }
+    assert!(
+        !shared.join("paper.md").exists(),
+        "a shard writes its part only"
+    );
+    let part: Value =
+        serde_json::from_slice(&std::fs::read(shared.join("part-2-of-2.json")).unwrap()).unwrap();
+    assert_eq!(part["cases"][0]["name"], "mu030_rfa_uniform_elastic");
+    assert_eq!(part["cases"].as_array().unwrap().len(), 1);
+
+    let parts = [
+        shared.join("part-2-of-2.json"),
+        shared.join("part-1-of-2.json"),
+    ];
+    let o = Command::new(ACF)
+        .args(["paper", "merge"])
+        .args(&parts)
+        .arg("--out")
+        .arg(&merged)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "a failed case: exit 1 as one run: {err}"
+    );
+    assert!(err.contains(&format!("acf paper: failed: {CASE}")), "{err}");
+    assert_eq!(claims_md(&merged), claims_md(&full), "claims tables differ");
+    assert_eq!(cases_json(&merged), cases_json(&full));
+    let md = std::fs::read_to_string(merged.join("paper.md")).unwrap();
+    assert!(
+        md.contains("- merged from 2 shards:\n  - `acf paper --only"),
+        "{md}"
+    );
+    let v: Value =
+        serde_json::from_slice(&std::fs::read(merged.join("paper.json")).unwrap()).unwrap();
+    assert_eq!(v["merged_from"].as_array().unwrap().len(), 2);
+    let full_v: Value =
+        serde_json::from_slice(&std::fs::read(full.join("paper.json")).unwrap()).unwrap();
+    assert_eq!(v["claims"], full_v["claims"]);
+    assert!(full_v.get("merged_from").is_none());
+    for c in v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["selected"] == true)
+    {
+        let d = std::path::Path::new(c["run_dir"].as_str().unwrap());
+        assert!(d.starts_with(merged.join("runs")), "{}", d.display());
+        assert!(d.join("summary.json").is_file(), "{}", d.display());
+    }
+
+    let o = Command::new(ACF)
+        .args(["paper", "merge"])
+        .arg(&parts[0])
+        .arg("--out")
+        .arg(base.join("m1"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("shard 1/2 missing"), "{err}");
+    for (args, want) in [
+        (
+            vec!["--shard", "0/2"],
+            "--shard \"0/2\": K must be in 1..=2",
+        ),
+        (
+            vec!["--shard", "2/1"],
+            "--shard \"2/1\": K must be in 1..=1",
+        ),
+        (vec!["--shard", "x"], "--shard \"x\": give K/N"),
+        (
+            vec!["--shard", "1/2", "--weights-u", "1e-5"],
+            "--shard does not go with --weights-u",
+        ),
+    ] {
+        let o = Command::new(ACF).arg("paper").args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

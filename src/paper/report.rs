@@ -48,10 +48,12 @@ fn paper_json(c: &Claim) -> Value {
 }
 
 /// paper.json: the command, commit, every case with the summary numbers used, every
-/// claim with its verdict.
+/// claim with its verdict; for a report merged from shards (`acf paper merge`) also
+/// `merged_from`, the shards' command lines.
 pub fn paper_json_value(
     command: &str,
     git: &str,
+    merged_from: &[String],
     cases: &[CaseOutcome],
     assessed: &[Assessed],
 ) -> Value {
@@ -93,7 +95,11 @@ pub fn paper_json_value(
             })
         })
         .collect();
-    json!({"command": command, "git_commit": git, "cases": cases, "claims": claims})
+    let mut v = json!({"command": command, "git_commit": git, "cases": cases, "claims": claims});
+    if !merged_from.is_empty() {
+        v["merged_from"] = json!(merged_from);
+    }
+    v
 }
 
 /// A number for a table: 4 significant digits in exponent form, or "-".
@@ -388,17 +394,26 @@ fn case_md(out: &Path, c: &CaseOutcome) -> String {
     s
 }
 
-/// paper.md: the header, the claims, the cases overview and each case.
+/// paper.md: the header, the claims, the cases overview and each case. A report merged
+/// from shards says so in the header, with the shards' command lines.
 pub fn paper_md(
     out: &Path,
     command: &str,
     git: &str,
+    merged_from: &[String],
     cases: &[CaseOutcome],
     assessed: &[Assessed],
 ) -> String {
     let mut s = format!(
-        "# The paper's headline cases\n\n\"Active control of vibrations due to BVI and experimental correlation\", section 6.1 and conclusions 1-6, against this code.\n\n- command: `{command}`\n- git commit: `{git}`\n\n## Claims\n\n"
+        "# The paper's headline cases\n\n\"Active control of vibrations due to BVI and experimental correlation\", section 6.1 and conclusions 1-6, against this code.\n\n- command: `{command}`\n- git commit: `{git}`\n"
     );
+    if !merged_from.is_empty() {
+        let _ = writeln!(s, "- merged from {} shards:", merged_from.len());
+        for c in merged_from {
+            let _ = writeln!(s, "  - `{c}`");
+        }
+    }
+    s.push_str("\n## Claims\n\n");
     s.push_str(&claims_table_md(assessed));
     s.push_str("\nreproduced: our number meets the paper's target; known difference: it does not (both shown, targets never adjusted); not run: a case it needs did not run.\n\n## Cases\n\n| case | state | revolutions | wall time, s | sqrt(J_z) reduction |\n|---|---|---|---|---|\n");
     for c in cases {
@@ -522,11 +537,12 @@ pub struct Written {
 }
 
 /// Judge the claims on the outcomes and write paper.json, paper.md and the plots into
-/// `out`.
+/// `out`. `merged_from`: the shards' command lines of a merged report, else empty.
 pub fn write_report(
     out: &Path,
     command: &str,
     git: &str,
+    merged_from: &[String],
     cases: &[CaseOutcome],
 ) -> Result<Written, String> {
     let claims = super::claims();
@@ -537,13 +553,16 @@ pub fn write_report(
         std::fs::write(&p, text).map_err(|e| format!("cannot write {}: {e}", p.display()))?;
         Ok(p)
     };
-    let v = paper_json_value(command, git, cases, &assessed);
+    let v = paper_json_value(command, git, merged_from, cases, &assessed);
     let mut files = vec![
         write(
             "paper.json",
             serde_json::to_string_pretty(&v).unwrap_or_default(),
         )?,
-        write("paper.md", paper_md(out, command, git, cases, &assessed))?,
+        write(
+            "paper.md",
+            paper_md(out, command, git, merged_from, cases, &assessed),
+        )?,
     ];
     let (plots, plot_errors) = write_plots(out, cases, &claims);
     files.extend(plots);
@@ -568,7 +587,7 @@ mod tests {
         );
         let claims = super::super::claims();
         let a = assess_all(&claims, &cases);
-        let v = paper_json_value("acf paper", "abc", &cases, &a);
+        let v = paper_json_value("acf paper", "abc", &[], &cases, &a);
         assert_eq!(v["git_commit"], "abc");
         assert_eq!(v["cases"].as_array().unwrap().len(), 6);
         let c = &v["cases"][4];
@@ -633,7 +652,7 @@ mod tests {
         cases[2] = refused("paper_mu030_qs");
         let claims = super::super::claims();
         let a = assess_all(&claims, &cases);
-        let md = paper_md(Path::new("out"), "acf paper", "abc", &cases, &a);
+        let md = paper_md(Path::new("out"), "acf paper", "abc", &[], &cases, &a);
         assert!(
             md.contains("**failed (exit 2)**: invalid parameters"),
             "{md}"
@@ -656,7 +675,7 @@ mod tests {
         );
         let claims = super::super::claims();
         let a = assess_all(&claims, &cases);
-        let md = paper_md(Path::new("out"), "acf paper", "abc", &cases, &a);
+        let md = paper_md(Path::new("out"), "acf paper", "abc", &[], &cases, &a);
         assert!(md.contains("| FHX | - | - | - |"), "{md}");
         assert!(md.contains("peak flap angle - deg, saturated: -"), "{md}");
         assert!(md.contains("controller: status -, - steps"), "{md}");
