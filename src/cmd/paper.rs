@@ -162,10 +162,6 @@ fn print_written(written: &acf::paper::report::Written) {
 fn run_merge(m: MergeFlags) -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let command = format!("acf {}", args.join(" "));
-    if let Err(e) = std::fs::create_dir_all(&m.out) {
-        eprintln!("acf paper merge: {}: {e}", m.out.display());
-        return ExitCode::from(1);
-    }
     let merged = match shard::merge(&m.parts, &m.out) {
         Ok(x) => x,
         Err(e) => {
