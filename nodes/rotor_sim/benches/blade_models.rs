@@ -34,6 +34,12 @@ fn rotor(model: BladeModel, aero: AeroModel) -> Rotor {
 }
 
 fn main() {
+    // `cargo bench -p rotor_sim --bench blade_models -- elastic` runs only the row
+    // named "elastic" (for a profiler); the ratios need all four.
+    let only: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
     let reps = 7;
     let mut rows = Vec::new();
     for (name, model, aero) in [
@@ -42,6 +48,9 @@ fn main() {
         ("rigid rfa", BladeModel::Rigid, AeroModel::Rfa),
         ("elastic rfa", BladeModel::Elastic, AeroModel::Rfa),
     ] {
+        if !only.is_empty() && !only.iter().any(|o| o == name) {
+            continue;
+        }
         let mut r = rotor(model, aero);
         let times: Vec<f64> = (0..reps)
             .map(|_| {
@@ -85,6 +94,9 @@ fn main() {
             per_eval * 1e6
         );
         rows.push(per_rev);
+    }
+    if rows.len() < 4 {
+        return;
     }
     println!(
         "elastic / rigid time per revolution (quasisteady): {:.2}",

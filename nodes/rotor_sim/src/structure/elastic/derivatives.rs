@@ -12,8 +12,12 @@
 //! q_ddot, and [`Step::write_outputs`]: root loads by force summation and the flap
 //! hinge moment of eq. 20, whose parts linear in q_ddot wait for the solve.
 //!
-//! Every sum keeps the order of the original single-function form (slice by slice,
-//! mode by mode), so the results are bit for bit those of that form.
+//! Each slice's inertia (the section, the flap's masses, the air's apparent mass) is
+//! first gathered into one 6 x 6 spatial mass matrix about the slice's elastic axis,
+//! and its loads (d'Alembert bias, aerodynamic) into one wrench; both are projected on
+//! the modes once per slice (M += Phi^T K Phi, Q += Phi^T F, Phi the 6 x n partial
+//! velocities). That is Kane's equations term for term, in the order that costs least:
+//! each pair of modes costs one 6-vector dot product instead of one per body.
 
 use super::{ElasticBlade, Slice};
 use crate::aero::quasisteady::{SectionLoads, SectionMotion};
@@ -21,7 +25,9 @@ use crate::aero::rfa::{AeroCtx, RfaLoads};
 use crate::structure::io::{BladeInput, BladeOutput};
 use crate::structure::rigid::{rot_flap, rot_lag, rot_x};
 use crate::structure::stations::{lift_direction, profile_drag};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use std::ops::AddAssign;
+
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
 
 /// What every slice of one evaluation shares (OpenFAST style): the blade's parameters
 /// `p`, its inputs `u`, its modal state x = [q, q_dot], and the frame quantities
@@ -48,18 +54,30 @@ struct Step<'a> {
 /// Kane's equations M(q) q_ddot = Q being assembled, with the current slice's partial
 /// velocities (the columns every load is projected on).
 struct Equations {
-    /// Generalized mass matrix M(q), symmetric.
-    mm: DMatrix<f64>,
+    /// Generalized mass matrix M(q), symmetric: its upper triangle, row-major n x n.
+    mm_upper: Vec<f64>,
     /// Generalized forces Q: inertial bias, aerodynamic, elastic, damping.
     qf: DVector<f64>,
     /// Per mode: partial velocity of the slice's elastic axis, J_k = d p_dot / d q_dot_k.
     jv: Vec<Vector3<f64>>,
     /// Per mode: partial angular velocity of the section, G_k = d omega / d q_dot_k.
     gv: Vec<Vector3<f64>>,
-    /// Scratch: per mode, the partial velocity of one point mass.
-    vk: Vec<Vector3<f64>>,
+    /// The current slice's bodies and loads, projected by [`Equations::finish_slice`].
+    body: SliceBody,
+    /// Scratch: per mode, the current slice's partial velocities Phi_k = [J_k; G_k]
+    /// and K Phi_k.
+    phi: Vec<[f64; 6]>,
+    k_phi: Vec<[f64; 6]>,
     /// Scratch: A q of the slice's foreshortening matrices, flap then lag.
     aq: Vec<f64>,
+}
+
+/// One slice's rigid bodies and loads about its elastic axis: the spatial mass matrix
+/// K (6 x 6, symmetric) on [elastic-axis velocity; angular velocity] and the wrench
+/// (force; moment about the elastic axis) of every d'Alembert bias and applied load.
+struct SliceBody {
+    k: Matrix6<f64>,
+    wrench: Vector6<f64>,
 }
 
 /// The outputs being summed over the slices (OpenFAST's "y" before q_ddot is known):
@@ -189,7 +207,7 @@ impl ElasticBlade {
         let mut y = RootSums::new(n, out.is_some());
         for (si, sl) in self.slices.iter().enumerate() {
             let kin = step.kinematics(sl, &mut eq);
-            step.add_section_inertia(sl, &kin, &mut eq, &mut y);
+            step.add_section_inertia(sl, &kin, &mut eq);
             if sl.on_flap {
                 step.add_flap_masses(si, &kin, &mut eq, &mut y);
             }
@@ -201,15 +219,12 @@ impl ElasticBlade {
                 }
                 None => step.add_quasisteady_loads(sl, &kin, &air, &mut eq, &mut y),
             }
+            eq.finish_slice(&kin.p, &mut y);
         }
         step.add_strain_energy(&mut eq.qf);
         step.add_damping(&mut eq.qf);
 
-        let qdd = eq
-            .mm
-            .lu()
-            .solve(&eq.qf)
-            .unwrap_or_else(|| DVector::zeros(n));
+        let qdd = eq.solve();
         dx[..n].copy_from_slice(step.qd);
         dx[n..2 * n].copy_from_slice(qdd.as_slice());
         if let Some(o) = out {
@@ -323,16 +338,8 @@ impl<'a> Step<'a> {
     /// The slice as a rigid section about its elastic axis (mass, chordwise c.g. offset,
     /// k_m1, k_m2): its d'Alembert force and moment into Q and the root sums, its mass
     /// and rotary inertia into M.
-    fn add_section_inertia(
-        &self,
-        sl: &Slice,
-        kin: &SliceKinematics,
-        eq: &mut Equations,
-        y: &mut RootSums,
-    ) {
+    fn add_section_inertia(&self, sl: &Slice, kin: &SliceKinematics, eq: &mut Equations) {
         let p_ = self.p;
-        let Equations { mm, qf, jv, gv, .. } = eq;
-        let n = jv.len();
         // First moment s and inertia tensor J of the section about the elastic axis.
         let m = sl.m;
         let s_c = kin.cmat * Vector3::new(0.0, p_.y_cg * m, 0.0);
@@ -345,26 +352,8 @@ impl<'a> Step<'a> {
         let (a_pb, al_b, w_abs) = (kin.a_pb, kin.al_b, kin.w_abs);
         let f_b = -(a_pb * m + al_b.cross(&s_c) + w_abs.cross(&w_abs.cross(&s_c)));
         let m_b = -(j_sec * al_b + w_abs.cross(&(j_sec * w_abs)) + s_c.cross(&a_pb));
-        for k in 0..n {
-            qf[k] += f_b.dot(&jv[k]) + m_b.dot(&gv[k]);
-            for l in k..n {
-                let val = m * jv[k].dot(&jv[l])
-                    + jv[k].dot(&gv[l].cross(&s_c))
-                    + jv[l].dot(&gv[k].cross(&s_c))
-                    + gv[k].dot(&(j_sec * gv[l]));
-                add_symmetric(mm, k, l, val);
-            }
-        }
-        if y.want {
-            let p = kin.p;
-            y.f_root += f_b;
-            y.m_root += p.cross(&f_b) + m_b;
-            for l in 0..n {
-                let fl = -(jv[l] * m + gv[l].cross(&s_c));
-                y.f_lin[l] += fl;
-                y.m_lin[l] += p.cross(&fl) - (j_sec * gv[l] + s_c.cross(&jv[l]));
-            }
-        }
+        eq.body.add_wrench(&f_b, &m_b);
+        eq.body.add_section(m, &s_c, &j_sec);
     }
 
     /// The trailing-edge flap's lumped masses on slice `si` (a second body rotated by
@@ -380,8 +369,7 @@ impl<'a> Step<'a> {
         let p_ = self.p;
         let n = eq.jv.len();
         let [dl, dl_d, dl_dd] = self.u.delta;
-        let (p, cmat, a3, w_abs, al_b, a_pb) =
-            (kin.p, kin.cmat, kin.a3, kin.w_abs, kin.al_b, kin.a_pb);
+        let (cmat, a3, w_abs, al_b, a_pb) = (kin.cmat, kin.a3, kin.w_abs, kin.al_b, kin.a_pb);
         let cflap = cmat * rot_x(dl);
         let w_f = w_abs + a3 * dl_d;
         let al_f = al_b + a3 * dl_dd + w_abs.cross(&(a3 * dl_d));
@@ -394,15 +382,11 @@ impl<'a> Step<'a> {
                 + w_abs.cross(&w_abs.cross(&c_h))
                 + al_f.cross(&wv)
                 + w_f.cross(&w_f.cross(&wv));
-            eq.add_point_mass(&c, &acc, mp, None);
+            eq.body.add_point_mass(&c, &acc, mp);
             if y.want {
-                y.f_root -= acc * mp;
-                y.m_root -= (p + c).cross(&acc) * mp;
                 y.hinge_inertial_bias += a3.dot(&wv.cross(&(-acc * mp)));
                 for l in 0..n {
                     let al = eq.jv[l] + eq.gv[l].cross(&c);
-                    y.f_lin[l] -= al * mp;
-                    y.m_lin[l] -= (p + c).cross(&al) * mp;
                     y.hinge_inertial_lin[l] += a3.dot(&wv.cross(&(-al * mp)));
                 }
             }
@@ -465,15 +449,9 @@ impl<'a> Step<'a> {
             f += air.lift_direction() * rl.lift;
         }
         let mom = kin.a3 * rl.moment;
-        for k in 0..eq.jv.len() {
-            eq.qf[k] += sl.w * (f.dot(&eq.jv[k]) + mom.dot(&eq.gv[k]));
-        }
-        if y.want {
-            y.f_root += f * sl.w;
-            y.m_root += (kin.p.cross(&f) + mom) * sl.w;
-            if sl.on_flap {
-                y.hinge_rfa += rl.hinge * sl.w;
-            }
+        eq.body.add_wrench(&(f * sl.w), &(mom * sl.w));
+        if y.want && sl.on_flap {
+            y.hinge_rfa += rl.hinge * sl.w;
         }
         y.tip_lift = rl.lift;
         if y.want {
@@ -513,32 +491,26 @@ impl<'a> Step<'a> {
             let lift_dir = air.lift_direction();
             f += lift_dir * loads.lift_circulatory + air.n_hat * loads.lift_noncirculatory;
             f_mid = air.n_hat * loads.lift_rotation;
-            self.add_apparent_mass(sl, kin, air, &loads, eq, y);
+            self.add_apparent_mass(sl, kin, air, &loads, eq);
         }
         let mom = kin.a3 * loads.moment;
-        let (jv, gv, c_m) = (&eq.jv, &eq.gv, air.c_m);
-        for k in 0..jv.len() {
-            eq.qf[k] +=
-                sl.w * (f.dot(&jv[k]) + mom.dot(&gv[k]) + f_mid.dot(&(jv[k] + gv[k].cross(&c_m))));
-        }
-        if y.want {
-            let p = kin.p;
-            y.f_root += (f + f_mid) * sl.w;
-            y.m_root += (p.cross(&f) + (p + c_m).cross(&f_mid) + mom) * sl.w;
-            if sl.on_flap {
-                y.hinge_slices.push(HingeSlice {
-                    motion: air.motion,
-                    q: loads.q,
-                    w: sl.w,
-                    n_hat: air.n_hat,
-                    n_rotation: air.n_dot.dot(&(air.v_air - air.v_ea)),
-                    a_bias: kin.a_pb,
-                    j: jv.clone(),
-                    g: gv.clone(),
-                    a3: kin.a3,
-                    alpha_bias: kin.a3.dot(&kin.alpha_b),
-                });
-            }
+        let c_m = air.c_m;
+        eq.body
+            .add_wrench(&((f + f_mid) * sl.w), &((mom + c_m.cross(&f_mid)) * sl.w));
+        if y.want && sl.on_flap {
+            let (jv, gv) = (&eq.jv, &eq.gv);
+            y.hinge_slices.push(HingeSlice {
+                motion: air.motion,
+                q: loads.q,
+                w: sl.w,
+                n_hat: air.n_hat,
+                n_rotation: air.n_dot.dot(&(air.v_air - air.v_ea)),
+                a_bias: kin.a_pb,
+                j: jv.clone(),
+                g: gv.clone(),
+                a3: kin.a3,
+                alpha_bias: kin.a3.dot(&kin.alpha_b),
+            });
         }
         y.tip_lift = loads.lift_circulatory + loads.lift_noncirculatory + loads.lift_rotation;
     }
@@ -552,25 +524,13 @@ impl<'a> Step<'a> {
         air: &SliceAir,
         loads: &SectionLoads,
         eq: &mut Equations,
-        y: &mut RootSums,
     ) {
-        let n = eq.jv.len();
-        let (p, n_hat) = (kin.p, air.n_hat);
+        let n_hat = air.n_hat;
         for sgn in [-1.0, 1.0] {
             let c = air.c_m + air.t_hat * (sgn * self.d_am);
             let mj = 0.5 * loads.apparent_mass * sl.w;
             let acc = kin.a_pb + kin.al_b.cross(&c) + kin.w_abs.cross(&kin.w_abs.cross(&c));
-            eq.add_point_mass(&c, &acc, mj, Some(&n_hat));
-            if y.want {
-                let fa = -n_hat * (mj * n_hat.dot(&acc));
-                y.f_root += fa;
-                y.m_root += (p + c).cross(&fa);
-                for l in 0..n {
-                    let al = n_hat * (mj * n_hat.dot(&(eq.jv[l] + eq.gv[l].cross(&c))));
-                    y.f_lin[l] -= al;
-                    y.m_lin[l] -= (p + c).cross(&al);
-                }
-            }
+            eq.body.add_normal_mass(&c, &acc, mj, &n_hat);
         }
     }
 
@@ -682,11 +642,13 @@ impl Equations {
     /// Zero M and Q for `n` modes, `bending` of them flap or lag.
     fn new(n: usize, bending: usize) -> Self {
         Equations {
-            mm: DMatrix::zeros(n, n),
+            mm_upper: vec![0.0; n * n],
             qf: DVector::zeros(n),
             jv: vec![Vector3::zeros(); n],
             gv: vec![Vector3::zeros(); n],
-            vk: vec![Vector3::zeros(); n],
+            body: SliceBody::empty(),
+            phi: vec![[0.0; 6]; n],
+            k_phi: vec![[0.0; 6]; n],
             aq: vec![0.0; bending],
         }
     }
@@ -717,44 +679,128 @@ impl Equations {
         }
     }
 
-    /// Adds a point mass `mass` at offset `c` from the slice's elastic axis, of bias
-    /// acceleration `acc_b`, into M and Q; along `dir` only if given (apparent mass).
-    fn add_point_mass(
-        &mut self,
-        c: &Vector3<f64>,
-        acc_b: &Vector3<f64>,
-        mass: f64,
-        dir: Option<&Vector3<f64>>,
-    ) {
-        let n = self.jv.len();
-        for k in 0..n {
-            let v = self.jv[k] + self.gv[k].cross(c);
-            self.vk[k] = match dir {
-                Some(d) => d * d.dot(&v),
-                None => v,
-            };
+    /// q_ddot from M q_ddot = Q (Cholesky: M is a mass matrix, symmetric positive
+    /// definite; LU if rounding says otherwise, zero if singular).
+    fn solve(&self) -> DVector<f64> {
+        let n = self.qf.len();
+        let m = DMatrix::from_fn(n, n, |r, c| self.mm_upper[r.min(c) * n + r.max(c)]);
+        match m.clone().cholesky() {
+            Some(ch) => ch.solve(&self.qf),
+            None => m.lu().solve(&self.qf).unwrap_or_else(|| DVector::zeros(n)),
         }
-        let a = match dir {
-            Some(d) => d * d.dot(acc_b),
-            None => *acc_b,
-        };
-        let vk = &self.vk;
+    }
+
+    /// Projects the slice's bodies and loads on the modes, M += Phi^T K Phi and
+    /// Q += Phi^T F, adds them to the root sums (`p`: the slice's elastic axis), and
+    /// empties the slice for the next.
+    fn finish_slice(&mut self, p: &Vector3<f64>, y: &mut RootSums) {
+        let n = self.jv.len();
+        let body = std::mem::replace(&mut self.body, SliceBody::empty());
+        // K is symmetric: its columns are its rows.
+        let kc: &[[f64; 6]; 6] = &body.k.data.0;
         for k in 0..n {
-            self.qf[k] -= mass * a.dot(&vk[k]);
-            for l in k..n {
-                let v = mass * vk[k].dot(&vk[l]);
-                add_symmetric(&mut self.mm, k, l, v);
+            let (j, g) = (self.jv[k], self.gv[k]);
+            let phi = [j.x, j.y, j.z, g.x, g.y, g.z];
+            let mut kp = [0.0; 6];
+            for (col, pc) in kc.iter().zip(phi) {
+                for (kpr, kcr) in kp.iter_mut().zip(col) {
+                    *kpr += kcr * pc;
+                }
+            }
+            self.phi[k] = phi;
+            self.k_phi[k] = kp;
+        }
+        let w: [f64; 6] = body.wrench.into();
+        for k in 0..n {
+            let phi = self.phi[k];
+            self.qf[k] += dot6(&phi, &w);
+            let row = &mut self.mm_upper[k * n..(k + 1) * n];
+            for (m, kp) in row.iter_mut().zip(&self.k_phi).skip(k) {
+                *m += dot6(&phi, kp);
+            }
+        }
+        if y.want {
+            let f = Vector3::new(w[0], w[1], w[2]);
+            let m = Vector3::new(w[3], w[4], w[5]);
+            y.f_root += f;
+            y.m_root += p.cross(&f) + m;
+            for l in 0..n {
+                // The d'Alembert wrench per unit q_ddot_l is -K Phi_l.
+                let kp = &self.k_phi[l];
+                let fl = -Vector3::new(kp[0], kp[1], kp[2]);
+                let ml = -Vector3::new(kp[3], kp[4], kp[5]);
+                y.f_lin[l] += fl;
+                y.m_lin[l] += p.cross(&fl) + ml;
             }
         }
     }
 }
 
-/// Adds v to M[k, l] (k <= l) and, off the diagonal, to M[l, k].
-fn add_symmetric(mm: &mut DMatrix<f64>, k: usize, l: usize, v: f64) {
-    mm[(k, l)] += v;
-    if l != k {
-        mm[(l, k)] += v;
+impl SliceBody {
+    fn empty() -> Self {
+        SliceBody {
+            k: Matrix6::zeros(),
+            wrench: Vector6::zeros(),
+        }
     }
+
+    /// Adds a force `f` at the elastic axis and a moment `m`.
+    fn add_wrench(&mut self, f: &Vector3<f64>, m: &Vector3<f64>) {
+        self.wrench += Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
+    }
+
+    /// Adds a rigid section of mass `m`, first moment `s` and inertia tensor `j` about
+    /// the elastic axis: K = [m I, -[s x]; [s x], J].
+    fn add_section(&mut self, m: f64, s: &Vector3<f64>, j: &Matrix3<f64>) {
+        let sx = s.cross_matrix();
+        let mut tt = self.k.fixed_view_mut::<3, 3>(0, 0);
+        tt[(0, 0)] += m;
+        tt[(1, 1)] += m;
+        tt[(2, 2)] += m;
+        self.k.fixed_view_mut::<3, 3>(0, 3).add_assign(-sx);
+        self.k.fixed_view_mut::<3, 3>(3, 0).add_assign(sx);
+        self.k.fixed_view_mut::<3, 3>(3, 3).add_assign(j);
+    }
+
+    /// Adds a point mass `mass` at offset `c` from the elastic axis, of bias
+    /// acceleration `acc_b`: its d'Alembert force -m a at c, and K = m [I, -[c x];
+    /// [c x], -[c x]^2].
+    fn add_point_mass(&mut self, c: &Vector3<f64>, acc_b: &Vector3<f64>, mass: f64) {
+        let f = -acc_b * mass;
+        self.add_wrench(&f, &c.cross(&f));
+        let cx = c.cross_matrix();
+        let mut tt = self.k.fixed_view_mut::<3, 3>(0, 0);
+        tt[(0, 0)] += mass;
+        tt[(1, 1)] += mass;
+        tt[(2, 2)] += mass;
+        self.k.fixed_view_mut::<3, 3>(0, 3).add_assign(-cx * mass);
+        self.k.fixed_view_mut::<3, 3>(3, 0).add_assign(cx * mass);
+        self.k
+            .fixed_view_mut::<3, 3>(3, 3)
+            .add_assign(-(cx * cx) * mass);
+    }
+
+    /// Adds a point mass `mass` at offset `c` that moves with the slice along the unit
+    /// normal `n` only (the air's apparent mass): force -m (n . a) n at c, and
+    /// K = m g g^T with g = [n; c x n].
+    fn add_normal_mass(
+        &mut self,
+        c: &Vector3<f64>,
+        acc_b: &Vector3<f64>,
+        mass: f64,
+        n: &Vector3<f64>,
+    ) {
+        let f = -n * (mass * n.dot(acc_b));
+        self.add_wrench(&f, &c.cross(&f));
+        let cn = c.cross(n);
+        let g = Vector6::new(n.x, n.y, n.z, cn.x, cn.y, cn.z);
+        self.k += g * g.transpose() * mass;
+    }
+}
+
+/// a . b of two 6-vectors.
+fn dot6(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 }
 
 impl RootSums {
