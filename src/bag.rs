@@ -2,6 +2,7 @@
 //! the in-process loop's messages exactly as the DDS recorder records the nodes'.
 
 use crate::inprocess::MessageSink;
+use crate::recording::Thinning;
 use acf_bag::{BagWriter, Durability, Qos, Reliability, TopicInfo};
 use acf_msgs::{ControllerStatus, FlapCommand, Header, HubHarmonics, RevolutionSamples, TrimState};
 use acf_ros::topics::{TopicSpec, ALL};
@@ -66,16 +67,53 @@ pub struct BagSink {
     pub error: Option<String>,
     scaling: Scaling,
     decimation: Option<usize>,
+    /// What the bag keeps of the RevolutionSamples and the live view.
+    pub thinning: Thinning,
 }
 
 impl BagSink {
-    /// Record into `writer`; the live view every `decimation` steps (None: not at all).
-    pub fn new(writer: BagWriter, scaling: Scaling, decimation: Option<usize>) -> Self {
+    /// Record into `writer`; the live view as published every `decimation` steps
+    /// (None: not at all), both streams thinned by `thinning`.
+    pub fn new(
+        writer: BagWriter,
+        scaling: Scaling,
+        decimation: Option<usize>,
+        thinning: Thinning,
+    ) -> Self {
         BagSink {
             writer: Some(writer),
             error: None,
             scaling,
             decimation,
+            thinning,
+        }
+    }
+
+    fn put_cdr(&mut self, topic: &str, t: u64, cdr: &[u8]) {
+        if let Some(w) = self.writer.as_mut() {
+            if let Err(e) = w.write_cdr(topic, t, cdr) {
+                self.error = Some(format!("bag write on {topic}: {e}"));
+                self.writer = None;
+            }
+        }
+    }
+
+    /// A chunk per kept revolution: a run killed midway leaves a bag readable up to
+    /// there. A full disk shows first here, where the chunk goes to the file: keep that
+    /// error, not the "write after a failed write" of the next message.
+    fn flush(&mut self) {
+        if let Some(w) = self.writer.as_mut() {
+            if let Err(e) = w.flush() {
+                self.error = Some(format!("bag write (chunk after /rotor/revolution): {e}"));
+                self.writer = None;
+            }
+        }
+    }
+
+    /// The end of the run: the RevolutionSamples still waiting (the last ones).
+    pub fn finish(&mut self) {
+        for (t, cdr) in self.thinning.finish() {
+            self.put_cdr("/rotor/revolution", t, &cdr);
         }
     }
 
@@ -94,6 +132,9 @@ impl MessageSink for BagSink {
         if let Some(d) = self.decimation {
             for (st, w, c) in rotor_sim_node::messages::live_view(r, s, &self.scaling, d) {
                 let t = stamp_ns(&st.header);
+                if !self.thinning.keep_live(t) {
+                    continue;
+                }
                 self.put("/rotor/state", t, &st);
                 self.put("/rotor/hub_wrench", t, &w);
                 self.put("/clock", t, &c);
@@ -101,14 +142,17 @@ impl MessageSink for BagSink {
         }
     }
     fn samples(&mut self, m: &RevolutionSamples) {
-        self.put("/rotor/revolution", stamp_ns(&m.header), m);
-        if let Some(w) = self.writer.as_mut() {
-            // A full disk shows first here, where the chunk goes to the file: keep
-            // that error, not the "write after a failed write" of the next message.
-            if let Err(e) = w.flush() {
-                self.error = Some(format!("bag write (chunk after /rotor/revolution): {e}"));
-                self.writer = None;
+        let cdr = match acf_bag::cdr_bytes(m) {
+            Ok(c) => c,
+            Err(e) => {
+                self.error
+                    .get_or_insert(format!("bag write on /rotor/revolution: {e}"));
+                return;
             }
+        };
+        if let Some((t, cdr)) = self.thinning.offer(m.revolution, stamp_ns(&m.header), cdr) {
+            self.put_cdr("/rotor/revolution", t, &cdr);
+            self.flush();
         }
     }
     fn trim(&mut self, m: &TrimState) {
@@ -130,5 +174,12 @@ impl MessageSink for BagSink {
     }
     fn status(&mut self, m: &ControllerStatus) {
         self.put("/acf/status", stamp_ns(&m.header), m);
+        let kept = self.thinning.on_status(m);
+        if !kept.is_empty() {
+            for (t, cdr) in kept {
+                self.put_cdr("/rotor/revolution", t, &cdr);
+            }
+            self.flush();
+        }
     }
 }

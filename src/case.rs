@@ -34,6 +34,8 @@ pub struct Case {
     pub controller: ControllerParams,
     /// Resolved parameters per node, in NODES order.
     pub resolved: Vec<Resolved>,
+    /// What the run's bag keeps (`acf run --record-every`, `--record-live-view-every`).
+    pub recording: crate::recording::RecordingSettings,
 }
 
 /// Declarations of a node by name.
@@ -128,6 +130,7 @@ pub fn load_case(
         analyzer,
         controller,
         resolved,
+        recording: Default::default(),
     })
 }
 

@@ -39,6 +39,9 @@ pub struct Shared {
     pub foreign: std::collections::BTreeMap<String, u64>,
     /// The first line about each foreign participant heard, to print.
     pub foreign_lines: Vec<String>,
+    /// What the bag keeps of the RevolutionSamples and the live view (everything
+    /// unless set).
+    pub thinning: crate::recording::Thinning,
 }
 
 /// Whose messages a recorder takes.
@@ -99,6 +102,42 @@ fn drain<T: serde::Serialize + DeserializeOwned + 'static>(
     stamp: impl Fn(&T) -> u64,
     on: impl Fn(&mut MessageRecord, &T),
 ) -> usize {
+    drain_kept(
+        sub,
+        topic,
+        role,
+        writer,
+        shared,
+        stamp,
+        on,
+        Kept::Always,
+        |_| 0,
+    )
+}
+
+/// Which of a topic's messages go into the bag (`recording`): all, the live view's
+/// recorded steps, or as the thinning of the RevolutionSamples decides.
+#[derive(Clone, Copy, PartialEq)]
+enum Kept {
+    Always,
+    LiveView,
+    Revolution,
+    Status,
+}
+
+/// `drain`, the bag keeping what `kept` says of the messages.
+#[allow(clippy::too_many_arguments)]
+fn drain_kept<T: serde::Serialize + DeserializeOwned + 'static>(
+    sub: &Subscription<T>,
+    topic: &str,
+    role: Role,
+    writer: &mut BagWriter,
+    shared: &Arc<Mutex<Shared>>,
+    stamp: impl Fn(&T) -> u64,
+    on: impl Fn(&mut MessageRecord, &T),
+    kept: Kept,
+    revolution: impl Fn(&T) -> u64,
+) -> usize {
     let mut n = 0;
     while let Ok(Some((m, info))) = sub.take() {
         n += 1;
@@ -121,9 +160,44 @@ fn drain<T: serde::Serialize + DeserializeOwned + 'static>(
                 continue;
             }
         }
-        let r = writer.write(topic, stamp(&m), &m);
-        if let Ok(mut s) = shared.lock() {
-            match r {
+        let Ok(mut s) = shared.lock() else {
+            continue;
+        };
+        on(&mut s.record, &m);
+        let t = stamp(&m);
+        let now: Vec<(&str, u64, Vec<u8>)> = match kept {
+            Kept::Always => cdr(&m).map(|c| (topic, t, c)).into_iter().collect(),
+            Kept::LiveView => {
+                if s.thinning.keep_live(t) {
+                    cdr(&m).map(|c| (topic, t, c)).into_iter().collect()
+                } else {
+                    Vec::new()
+                }
+            }
+            Kept::Revolution => {
+                let k = revolution(&m);
+                cdr(&m)
+                    .and_then(|c| s.thinning.offer(k, t, c))
+                    .map(|(t, c)| (topic, t, c))
+                    .into_iter()
+                    .collect()
+            }
+            Kept::Status => {
+                let mut v: Vec<(&str, u64, Vec<u8>)> =
+                    cdr(&m).map(|c| (topic, t, c)).into_iter().collect();
+                if let Some(st) = s.record.last_status().cloned() {
+                    v.extend(
+                        s.thinning
+                            .on_status(&st)
+                            .into_iter()
+                            .map(|(t, c)| ("/rotor/revolution", t, c)),
+                    );
+                }
+                v
+            }
+        };
+        for (topic, t, c) in now {
+            match writer.write_cdr(topic, t, &c) {
                 Ok(()) => s.written += 1,
                 Err(e) => {
                     if s.bag_error.is_none() {
@@ -131,10 +205,14 @@ fn drain<T: serde::Serialize + DeserializeOwned + 'static>(
                     }
                 }
             }
-            on(&mut s.record, &m);
         }
     }
     n
+}
+
+/// A message's CDR, None if it cannot be serialized (never for the loop's types).
+fn cdr<T: serde::Serialize>(m: &T) -> Option<Vec<u8>> {
+    acf_bag::cdr_bytes(m).ok()
 }
 
 /// The recorder's enclave under DDS Security (acf::keystore): it reads every topic and
@@ -217,7 +295,7 @@ impl Subscriptions {
             |r, m| r.on_trim(m),
         );
         let before = got;
-        got += drain(
+        got += drain_kept(
             &self.rev,
             "/rotor/revolution",
             Role::RotorSim,
@@ -225,6 +303,8 @@ impl Subscriptions {
             sh,
             |m| stamp_ns(&m.header),
             |r, m| r.on_samples(m),
+            Kept::Revolution,
+            |m| m.revolution,
         );
         if got > before {
             // A chunk per revolution: a recorder killed mid-run leaves a bag
@@ -255,7 +335,7 @@ impl Subscriptions {
             |m| stamp_ns(&m.header),
             |r, m| r.on_harmonics(m),
         );
-        got += drain(
+        got += drain_kept(
             &self.status,
             "/acf/status",
             Role::Controller,
@@ -263,6 +343,8 @@ impl Subscriptions {
             sh,
             |m| stamp_ns(&m.header),
             |r, m| r.on_status(m),
+            Kept::Status,
+            |m| m.revolution,
         );
         got += drain(
             &self.cmd,
@@ -283,7 +365,7 @@ impl Subscriptions {
         sh: &Arc<Mutex<Shared>>,
         last_sim_ns: u64,
     ) -> usize {
-        let mut got = drain(
+        let mut got = drain_kept(
             &self.state,
             "/rotor/state",
             Role::RotorSim,
@@ -291,8 +373,10 @@ impl Subscriptions {
             sh,
             |m| stamp_ns(&m.header),
             |_, _| {},
+            Kept::LiveView,
+            |_| 0,
         );
-        got += drain(
+        got += drain_kept(
             &self.wrench,
             "/rotor/hub_wrench",
             Role::RotorSim,
@@ -300,6 +384,8 @@ impl Subscriptions {
             sh,
             |m| stamp_ns(&m.header),
             |_, _| {},
+            Kept::LiveView,
+            |_| 0,
         );
         got += drain(
             &self.tf,
@@ -315,7 +401,7 @@ impl Subscriptions {
             },
             |_, _| {},
         );
-        got += drain(
+        got += drain_kept(
             &self.clock,
             "/clock",
             Role::RotorSim,
@@ -323,6 +409,8 @@ impl Subscriptions {
             sh,
             |m| (m.clock.sec.max(0) as u64) * 1_000_000_000 + m.clock.nanosec as u64,
             |_, _| {},
+            Kept::LiveView,
+            |_| 0,
         );
         // /rosout carries wall-clock stamps; the bag's clock is sim time, so a
         // log line is filed at the latest sim time seen.
@@ -372,6 +460,7 @@ fn record_until_stopped(
             if got == 0 {
                 idle_after_stop += 1;
                 if idle_after_stop > 50 {
+                    write_waiting(writer, shared);
                     break;
                 }
             } else {
@@ -380,6 +469,24 @@ fn record_until_stopped(
         }
         if got == 0 {
             std::thread::sleep(Duration::from_millis(2));
+        }
+    }
+}
+
+/// The end of the recording: the RevolutionSamples still waiting for their status
+/// (the last revolutions), into the bag.
+fn write_waiting(writer: &mut BagWriter, shared: &Arc<Mutex<Shared>>) {
+    let Ok(mut s) = shared.lock() else {
+        return;
+    };
+    for (t, c) in s.thinning.finish() {
+        match writer.write_cdr("/rotor/revolution", t, &c) {
+            Ok(()) => s.written += 1,
+            Err(e) => {
+                if s.bag_error.is_none() {
+                    s.bag_error = Some(format!("bag write on /rotor/revolution: {e}"));
+                }
+            }
         }
     }
 }
@@ -482,6 +589,11 @@ pub fn run_dds(
     let recorder = Recorder::start(writer, case.controller.w_z, Accept::Pending)?;
     if let Ok(mut s) = recorder.shared.lock() {
         s.record.declared_limits = Some(case.run.declared_limits.clone());
+        s.thinning = crate::recording::Thinning::new(
+            case.recording,
+            &case.scaling,
+            case.rotor.solver.steps_per_rev,
+        );
     }
     let params = case
         .params_file
@@ -760,6 +872,8 @@ fn finish_recording(recorder: Recorder) -> Result<(MessageRecord, u64), String> 
         let sh = shared.lock().map_err(|_| "recorder state poisoned")?;
         record = sh.record.clone();
         record.foreign_messages = sh.foreign.clone();
+        record.samples_in_bag = sh.thinning.kept;
+        record.samples_left_out = sh.thinning.dropped;
         for line in &sh.foreign_lines {
             eprintln!("acf run: {line}");
         }

@@ -16,6 +16,7 @@ pub mod paper;
 pub mod play;
 pub mod plots;
 pub mod record;
+pub mod recording;
 pub mod report;
 pub mod shard;
 pub mod summary;

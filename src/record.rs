@@ -60,6 +60,7 @@ impl HarmonicsDigest {
                 revolution: h.revolution,
                 blades: h.blades,
                 trim_converged: h.trim_converged,
+                trim_residual: h.trim_residual,
                 periodicity_residual: h.periodicity_residual,
                 wake_residual: h.wake_residual,
                 wake_geometry_residual: h.wake_geometry_residual,
@@ -92,6 +93,9 @@ pub struct MessageRecord {
     pub foreign_messages: BTreeMap<String, u64>,
     /// The loop ran under DDS Security (`acf run --secure`).
     pub dds_security: bool,
+    /// RevolutionSamples the bag kept and left out (`recording`).
+    pub samples_in_bag: u64,
+    pub samples_left_out: u64,
     /// The flap limits rotor_sim enforces (the controller's declared ones), to count
     /// the loop's own commands beyond them.
     pub declared_limits: Option<rotor_sim_node::lockstep::DeclaredLimits>,
@@ -194,8 +198,17 @@ impl MessageRecord {
         self.statuses
             .iter()
             .filter_map(|(k, st)| {
-                let r = *self.samples.get(k)?;
-                let z = &self.harmonics.get(k)?.z;
+                let h = self.harmonics.get(k)?;
+                // A bag keeps only some RevolutionSamples (`recording`); the
+                // HubHarmonics carry copies of their residuals.
+                let r = self.samples.get(k).copied().unwrap_or(SampleResiduals {
+                    periodicity: h.residuals.periodicity_residual,
+                    trim: h.residuals.trim_residual,
+                    trim_converged: h.residuals.trim_converged,
+                    wake: h.residuals.wake_residual,
+                    wake_geometry: h.residuals.wake_geometry_residual,
+                });
+                let z = &h.z;
                 Some(RevolutionRecord {
                     revolution: *k,
                     phase: st.phase.clone(),

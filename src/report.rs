@@ -164,7 +164,8 @@ pub fn write_report(
     let _ = writeln!(md, "# acf-rotor report: {}\n", bag.display());
     let _ = writeln!(
         md,
-        "Revolutions recorded: {}. Harmonics recomputed from the recorded RevolutionSamples: {n} revolutions, {} identical bit for bit{}.\n",
+        "Revolutions recorded: {} (their HubHarmonics); RevolutionSamples kept for {} of them (`acf run --record-every`). Harmonics recomputed from the recorded RevolutionSamples: {n} revolutions, {} identical bit for bit{}.\n",
+        d.harmonics.len().max(d.samples.len()),
         d.samples.len(),
         n - bad.len(),
         if bad.is_empty() { "" } else { " (MISMATCH, see problems)" }

@@ -175,7 +175,7 @@ fn a_full_disk_keeps_the_table_and_names_the_first_error() {
     );
     let script = format!(
         "mount -t tmpfs -o size=3m tmpfs '{m}' || exit 99; \
-         '{ACF}' run '{params}' --in-process --quiet --out-dir '{m}'; rc=$?; \
+         '{ACF}' run '{params}' --in-process --quiet --record-every 1 --out-dir '{m}'; rc=$?; \
          cp -r '{m}'/* '{k}/'; exit $rc",
         m = d.join("mnt").display(),
         k = d.join("kept").display(),

@@ -90,7 +90,15 @@ fn dds_loop_scenarios() {
     assert_eq!(s_dds, s_in, "DDS and in-process summaries differ");
     let revs = s_dds["revolutions"].as_u64().unwrap();
     assert!(revs > 20);
-    python_check(&run_dds, revs);
+    // Every revolution's HubHarmonics, and the RevolutionSamples the recorder kept
+    // (acf::recording): every 10th, the controller's phase changes and the last.
+    let (harmonics, samples) = common::bag_revolutions(&run_dds);
+    assert_eq!(harmonics, revs, "a HubHarmonics per revolution");
+    assert!(
+        (revs / 10..revs / 2).contains(&samples),
+        "{samples} RevolutionSamples of {revs} revolutions"
+    );
+    python_check(&run_dds, samples);
 
     // 1b. Stopped by run.max_revolutions before the controller finished: exit 1 and the
     //     same status over DDS as in one process (over DDS rotor_sim ends cleanly at the
@@ -419,13 +427,9 @@ fn dds_loop_scenarios() {
         Some(true),
         "summary status does not name the killed node"
     );
-    let msgs = acf_bag::read_messages(&run_kill).expect("bag readable after the kill");
-    let n = msgs
-        .iter()
-        .filter(|(t, _, _)| t == "/rotor/revolution")
-        .count() as u64;
-    assert!(n > 0, "no revolutions in the bag");
-    python_check(&run_kill, n);
+    let (n, samples) = common::bag_revolutions(&run_kill);
+    assert!(n > 0 && samples > 0, "no revolutions in the bag");
+    python_check(&run_kill, samples);
     let flown = summary(&run_kill)["revolutions"].as_u64().unwrap();
     common::fault_case(
         "faults survived",
@@ -500,7 +504,8 @@ fn dds_loop_scenarios() {
     );
 
     // 5. Playing the DDS bag's RevolutionSamples while the analyser runs, and recording:
-    //    the new recording's harmonics equal the original bag's, bit for bit.
+    //    the new recording's harmonics equal the original bag's of the same
+    //    revolutions, bit for bit.
     let d_play = out_dir("replay");
     let replay = d_play.join("bag");
     // The recorder runs in the foreground and stops 3 s after the last message; the
@@ -523,13 +528,18 @@ fn dds_loop_scenarios() {
     assert!(st.success(), "replay failed");
     let orig = acf::report::read_bag(&run_dds).unwrap();
     let again = acf::report::read_bag(&replay).unwrap();
+    // The bag keeps the RevolutionSamples of some revolutions (acf::recording): each
+    // one replayed gives that revolution's recorded harmonics again.
     assert_eq!(
         again.harmonics.len(),
-        orig.harmonics.len(),
+        orig.samples.len(),
         "replayed harmonics count"
     );
     assert!(
-        again.harmonics == orig.harmonics,
+        again
+            .harmonics
+            .iter()
+            .all(|(k, h)| orig.harmonics.get(k) == Some(h)),
         "replayed harmonics differ from the original bag"
     );
     let o = Command::new(ACF)

@@ -90,15 +90,12 @@ fn check_outputs(run: &Path) -> (u64, u64) {
         "MCAP without footer: {:?}",
         info.truncated
     );
-    let per_rev = info
-        .topics
-        .iter()
-        .find(|t| t.0 == "/rotor/revolution")
-        .map(|t| t.2)
-        .unwrap_or(0);
+    // Every revolution flown has its HubHarmonics in the bag (the last may be cut
+    // short), and the RevolutionSamples the recorder kept are all there.
+    let (per_rev, samples) = common::bag_revolutions(run);
     assert!(
-        per_rev >= revs.saturating_sub(1),
-        "{per_rev} RevolutionSamples of {revs}"
+        per_rev >= revs.saturating_sub(1) && samples > 0,
+        "{per_rev} HubHarmonics and {samples} RevolutionSamples of {revs} revolutions"
     );
     (revs, per_rev)
 }

@@ -45,6 +45,16 @@ pub struct Flags {
     /// a new one of its own in a temporary directory and removes it at the end.
     #[arg(long, requires = "secure")]
     keystore: Option<PathBuf>,
+    /// Keep in the bag the RevolutionSamples (every azimuth step) of every N-th
+    /// revolution, besides those of the controller's baseline, of each revolution after
+    /// which its phase or step changed, and of the last; 1 keeps every revolution. Every
+    /// HubHarmonics, trim state, command and status is always kept.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..))]
+    record_every: u64,
+    /// Keep in the bag the per-step live view (/rotor/state, /rotor/hub_wrench, /clock)
+    /// of every N-th azimuth step; 0 keeps none, 1 every step published.
+    #[arg(long, default_value_t = 10)]
+    record_live_view_every: u32,
 }
 
 /// Load the case, fly it, write the outputs; exit 2 on bad parameters, 1 if the run
@@ -78,12 +88,16 @@ pub fn run(a: Flags) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let case = match load_case(&a.params, &overrides) {
+    let mut case = match load_case(&a.params, &overrides) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("acf run: invalid parameters:\n{e}");
             return ExitCode::from(2);
         }
+    };
+    case.recording = acf::recording::RecordingSettings {
+        every: a.record_every,
+        live_every: a.record_live_view_every,
     };
     let dir = a
         .out_dir
@@ -219,8 +233,16 @@ fn fly_in_process(
         return Err(ExitCode::from(1));
     }
     let decimation = case.run.publish_state.then_some(case.run.state_decimation);
-    let mut sink = acf::bag::BagSink::new(writer, case.scaling, decimation);
+    let thinning = acf::recording::Thinning::new(
+        case.recording,
+        &case.scaling,
+        case.rotor.solver.steps_per_rev,
+    );
+    let mut sink = acf::bag::BagSink::new(writer, case.scaling, decimation, thinning);
     let mut rec = acf::inprocess::run_closed_loop_into(case, progress, &mut sink);
+    sink.finish();
+    rec.samples_in_bag = sink.thinning.kept;
+    rec.samples_left_out = sink.thinning.dropped;
     if let Some(e) = sink.error.take() {
         rec.error.get_or_insert(e);
     }

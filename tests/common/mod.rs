@@ -65,3 +65,23 @@ pub fn fault_case(group: &str, case: &str, figures: &[(&str, u64)]) {
     f.write_all(format!("{line}\n").as_bytes())
         .expect("records.jsonl");
 }
+
+/// What a flight case's bag holds of its revolutions: (HubHarmonics, one per
+/// revolution analysed; RevolutionSamples, the share `acf run --record-every` keeps).
+/// Panics unless the RevolutionSamples are exactly as many as summary.json says the
+/// recorder kept (`recording.revolution_samples_in_bag`): none kept was lost.
+#[allow(dead_code)]
+pub fn bag_revolutions(run: &Path) -> (u64, u64) {
+    let msgs = acf_bag::read_messages(run).expect("bag readable");
+    let count = |topic: &str| msgs.iter().filter(|(t, _, _)| t == topic).count() as u64;
+    let (harmonics, samples) = (count("/rotor/hub_harmonics"), count("/rotor/revolution"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        Some(samples),
+        s["recording"]["revolution_samples_in_bag"].as_u64(),
+        "{}: RevolutionSamples in the bag against summary.json's recording",
+        run.display()
+    );
+    (harmonics, samples)
+}
