@@ -184,6 +184,12 @@ const TINY: f64 = 1e-300;
 /// so that one expression holds everywhere and the loop needs no branch:
 ///   Vatistas n = 2: v = (r1 x r2) r0.(r1/|r1| - r2/|r2|) / sqrt(rc^4 |r0|^4 + |r1 x r2|^4)
 ///   Scully:         v = (r1 x r2) r0.(r1/|r1| - r2/|r2|) / (rc^2 |r0|^2 + |r1 x r2|^2)
+///
+/// In its cheapest exact form, two square roots and one division per interaction
+/// (the divider and the square-root unit, not the adders, bound this loop): with
+/// D = rc^4 |r0|^4 + |r1 x r2|^4, t1 = sqrt(|r1|^2 D) and t2 = sqrt(|r2|^2 D), the
+/// Vatistas factor is (r0.r1 t2 - r0.r2 t1) / (t1 t2); the Scully one
+/// (r0.r1 |r2| - r0.r2 |r1|) / (|r1| |r2| (rc^2 |r0|^2 + |r1 x r2|^2)).
 #[inline(always)]
 fn kernel(p: [f64; 3], a: [f64; 3], b: [f64; 3], rc2: f64, vatistas: bool) -> [f64; 3] {
     let r1 = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
@@ -196,23 +202,20 @@ fn kernel(p: [f64; 3], a: [f64; 3], b: [f64; 3], rc2: f64, vatistas: bool) -> [f
     ];
     let c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
     let l2 = r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2];
-    let n1 = (r1[0] * r1[0] + r1[1] * r1[1] + r1[2] * r1[2])
-        .max(TINY)
-        .sqrt();
-    let n2 = (r2[0] * r2[0] + r2[1] * r2[1] + r2[2] * r2[2])
-        .max(TINY)
-        .sqrt();
-    // r0.r1/|r1| - r0.r2/|r2| over the core denominator, with one division: the
-    // divider, not the adders, bounds this loop (its throughput per element is the
-    // same at every vector width).
-    let num = (r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2]) * n2
-        - (r0[0] * r2[0] + r0[1] * r2[1] + r0[2] * r2[2]) * n1;
-    let den = if vatistas {
-        (rc2 * rc2 * l2 * l2 + c2 * c2).max(TINY).sqrt()
+    let a1 = r1[0] * r1[0] + r1[1] * r1[1] + r1[2] * r1[2];
+    let a2 = r2[0] * r2[0] + r2[1] * r2[1] + r2[2] * r2[2];
+    let d1 = r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2];
+    let d2 = r0[0] * r2[0] + r0[1] * r2[1] + r0[2] * r2[2];
+    let k = if vatistas {
+        let d = rc2 * rc2 * l2 * l2 + c2 * c2;
+        let t1 = (a1 * d).max(TINY).sqrt();
+        let t2 = (a2 * d).max(TINY).sqrt();
+        (d1 * t2 - d2 * t1) / (t1 * t2)
     } else {
-        (rc2 * l2 + c2).max(TINY)
+        let n1 = a1.max(TINY).sqrt();
+        let n2 = a2.max(TINY).sqrt();
+        (d1 * n2 - d2 * n1) / (n1 * n2 * (rc2 * l2 + c2).max(TINY))
     };
-    let k = num / (n1 * n2 * den);
     [c[0] * k, c[1] * k, c[2] * k]
 }
 
