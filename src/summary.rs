@@ -105,7 +105,8 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
         "controller": {"steps": rec.steps(), "converged": rec.converged(),
                        "status": rec.last_status().map(|s| s.phase.clone()).unwrap_or_default(),
                        "unconstrained_peak_deg": rec.last_status().map(|s| s.unconstrained_peak_rad.to_degrees()).unwrap_or(0.0),
-                       "unsettled_measurements": rec.unsettled_measurements(&case.controller)},
+                       "unsettled_measurements": rec.unsettled_measurements(&case.controller),
+                       "revolutions_by_phase": revolutions_by_phase(rec)},
         "blades": nb,
         "rigid_blade": if blade_model == "rigid" { matching } else { None },
         "elastic_blade": elastic_blade_json(case),
@@ -239,6 +240,17 @@ fn flap_power(case: &Case, rec: &MessageRecord) -> (f64, Value, Value) {
 }
 
 /// The per-revolution history: phase, step, sqrt(J_z) and residuals.
+/// How many revolutions the controller spent in each phase (the phase its status gave
+/// after each revolution): where a closed loop's revolutions go.
+fn revolutions_by_phase(rec: &MessageRecord) -> Value {
+    let mut by: serde_json::Map<String, Value> = serde_json::Map::new();
+    for h in rec.history() {
+        let n = by.get(&h.phase).and_then(Value::as_u64).unwrap_or(0);
+        by.insert(h.phase.clone(), json!(n + 1));
+    }
+    Value::Object(by)
+}
+
 fn history_json(rec: &MessageRecord) -> Vec<Value> {
     rec.history()
         .iter()
