@@ -326,3 +326,54 @@ fn kubernetes_indexed_job_and_its_merge() {
     assert!(note.contains("kubectl wait --for=condition=complete job/acf-sweep-shards"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn kubernetes_paper_job_and_its_merge() {
+    let job = yaml("paper_indexed_job.yaml");
+    assert_eq!(job["kind"], "Job");
+    let spec = &job["spec"];
+    assert_eq!(spec["completionMode"], "Indexed");
+    let n = spec["completions"].as_str().unwrap();
+    assert_eq!(spec["parallelism"], json!(n), "parallelism = completions");
+    assert_eq!(spec["template"]["spec"]["restartPolicy"], "Never");
+
+    let d = tmp("k8s-paper");
+    std::fs::create_dir_all(d.join("target/release")).unwrap();
+    let fake = fake_acf(&d);
+    std::fs::rename(&fake, d.join("target/release/acf")).unwrap();
+    let text = script(&job, &d);
+    let (code, _, err) = run("sh", &["-n", "-c", &text], &[], &d);
+    assert_eq!(code, 0, "sh -n: {err}");
+    let (code, args, err) = run(
+        "sh",
+        &["-c", &text],
+        &[("JOB_COMPLETION_INDEX", "0".into())],
+        &d,
+    );
+    assert_eq!(code, 0, "{err}");
+    let res = d.join("results").display().to_string();
+    assert_eq!(
+        args.join(" "),
+        format!("paper --shard 1/{n} --out {res}/paper")
+    );
+
+    let merge = yaml("paper_merge_job.yaml");
+    assert!(merge["spec"].get("completionMode").is_none());
+    let text = script(&merge, &d);
+    assert!(text.contains(&format!("part-*-of-{n}.json")), "{text}");
+    for k in 1..=2 {
+        std::fs::write(d.join(format!("results/paper/part-{k}-of-{n}.json")), "{}").unwrap();
+    }
+    let (code, args, err) = run("sh", &["-c", &text], &[], &d);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        args.join(" "),
+        format!(
+            "paper merge {res}/paper/part-1-of-{n}.json {res}/paper/part-2-of-{n}.json --out {res}/paper"
+        )
+    );
+    let note = std::fs::read_to_string(format!("{ROOT}/deploy/kubernetes/paper_indexed_job.yaml"))
+        .unwrap();
+    assert!(note.contains("kubectl wait --for=condition=complete job/acf-paper-shards"));
+    let _ = std::fs::remove_dir_all(&d);
+}
