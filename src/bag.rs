@@ -129,7 +129,7 @@ impl BagSink {
 
 impl MessageSink for BagSink {
     fn revolution(&mut self, r: &RevolutionResult, s: &RevolutionSamples) {
-        if let Some(d) = self.decimation {
+        if let Some(d) = self.decimation.and_then(|d| self.thinning.live_step(d)) {
             for (st, w, c) in rotor_sim_node::messages::live_view(r, s, &self.scaling, d) {
                 let t = stamp_ns(&st.header);
                 if !self.thinning.keep_live(t) {

@@ -158,6 +158,23 @@ impl Thinning {
         out
     }
 
+    /// The step of the live view the bag keeps of one published every
+    /// `published_every` steps: every lcm of the two (None: none kept), so that the
+    /// messages left out are not built.
+    pub fn live_step(&self, published_every: usize) -> Option<usize> {
+        let (a, b) = (published_every.max(1), self.settings.live_every as usize);
+        if b == 0 {
+            return None;
+        }
+        let gcd = |mut x: usize, mut y: usize| {
+            while y != 0 {
+                (x, y) = (y, x % y);
+            }
+            x
+        };
+        Some(a / gcd(a, b) * b)
+    }
+
     /// Is the live-view message stamped `t_ns` (sim time, ns) on a recorded step?
     pub fn keep_live(&self, t_ns: u64) -> bool {
         match self.settings.live_every {
@@ -268,5 +285,8 @@ mod tests {
             360,
         );
         assert!(!none.keep_live(0));
+        assert_eq!(none.live_step(1), None);
+        assert_eq!(th.live_step(1), Some(10));
+        assert_eq!(th.live_step(4), Some(20));
     }
 }
