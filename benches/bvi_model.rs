@@ -3,10 +3,10 @@
 //!
 //! 1. the Biot-Savart kernel (`rotor_sim::inflow::vortex::induce`): interactions per
 //!    second on one thread and on two (the points split between them; bit-identical),
-//!    of the dispatched build (AVX-512 or AVX2 when the CPU has them), of the portable
-//!    build of the same structure-of-arrays code, and of a plain scalar version of the
-//!    same arithmetic kept here (array of structures, one point at a time); FLOPs per
-//!    interaction counted from the kernel's code; the machine's clock measured by a
+//!    of the dispatched build (AVX-512 or AVX2, with FMA, when the CPU has them), of
+//!    the portable build of the same structure-of-arrays code (no FMA), and of a plain
+//!    scalar version of the textbook formula kept here (array of structures, one point
+//!    at a time); FLOPs per interaction counted from the kernel's code; the machine's clock measured by a
 //!    dependent integer-add chain, its instruction set as detected, the peak and the
 //!    square-root/division limit measured from them, and the fractions reached;
 //! 2. the elastic blade (Table 1, 3F/2L/2T, 360 steps, one core): revolutions per
@@ -25,11 +25,12 @@ use rotor_sim::inflow::vortex::{induce, induce_portable, Core, Points, Segments}
 use std::time::Instant;
 
 /// Add/multiply operations per interaction in the inner loop of `vortex::kernel` and
-/// `induce` (the Vatistas core), counted from the code: r1, r2 (6), r1 x r2 (9),
-/// |c|^2 (5), |r1|^2, |r2|^2 (5 + 5), r0.r1, r0.r2 (5 + 5), D = rc^4 l^4 + |c|^4 (2;
-/// rc^4 l^4 is per segment), |r1|^2 D and |r2|^2 D (2), r0.r1 t2 - r0.r2 t1 (3), t1 t2
-/// (1), c k (3), Gamma/(4 pi) v (3), the sum (3).
-const ADD_MUL: f64 = 57.0;
+/// `induce` (the Vatistas core), counted from the code, a fused multiply-add as two:
+/// r1 (3), c = r0 x r1 (9), |c|^2 (5), r0.r1 (5), r0.r2 = r0.r1 - l^2 (1),
+/// |r1|^2 l^2 and |r2|^2 l^2 (2 + 2), D = rc^4 l^4 + |c|^4 (2; rc^4 l^4 is per
+/// segment), the two radicands (2), r0.r1 t2 - r0.r2 t1 (3), t1 t2 (1), Gamma k (1),
+/// the sum Gamma k c (6). The plain scalar version computes the textbook form, 57.
+const ADD_MUL: f64 = 42.0;
 /// Square roots per interaction: t1 = sqrt(|r1|^2 D) and t2 = sqrt(|r2|^2 D).
 const SQRT: f64 = 2.0;
 /// Divisions per interaction: (r0.r1 t2 - r0.r2 t1) over t1 t2.
@@ -68,9 +69,10 @@ fn problem(n_points: usize, n_segs: usize) -> (Points, Segments) {
     (pts, segs)
 }
 
-/// The plain scalar version of `induce`'s arithmetic: arrays of structures, one point
-/// at a time, the segment sum innermost (a sum the compiler may not reorder, so it
-/// stays scalar).
+/// The plain scalar version of the Biot-Savart sum: the textbook form of the formula
+/// (r1 x r2, |r1|, |r2| from r1 and r2, no fused operations), arrays of structures,
+/// one point at a time, the segment sum innermost (a sum the compiler may not
+/// reorder, so it stays scalar).
 #[inline(never)]
 fn induce_scalar(
     points: &[[f64; 3]],
@@ -140,7 +142,7 @@ fn instruction_set() -> (&'static str, f64) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
-            return ("AVX-512F", 8.0);
+            return ("AVX-512F + FMA", 8.0);
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             let fma = std::arch::is_x86_feature_detected!("fma");
@@ -378,7 +380,7 @@ fn kernel_bench() {
         t_scalar / t_simd,
         t_scalar / t_port
     );
-    println!("  largest difference from the scalar version: {worst:.2e} (summation order)");
+    println!("  largest difference from the scalar version: {worst:.2e} (summation order, fused multiply-adds)");
     let peak_fma = clock * 2.0 * width * 2.0;
     let peak_nofma = clock * 2.0 * width;
     let limit = 1.0 / (SQRT * t_sqrt + DIV * t_div);

@@ -14,7 +14,7 @@ use acf_msgs::{
 use acf_ros::ros2_client::{MessageTypeName, NodeName, NodeOptions, Subscription};
 use acf_ros::topics::{self, TopicSpec};
 use acf_ros::trust::{
-    hex, prefix_in_log, prefix_of, Prefix, TRUST_FLAP_COMMAND, TRUST_HUB_HARMONICS,
+    hex, prefix_in_log, prefix_of, Prefix, FINISHED_LINE, TRUST_FLAP_COMMAND, TRUST_HUB_HARMONICS,
     TRUST_REVOLUTION,
 };
 use serde::de::DeserializeOwned;
@@ -459,7 +459,9 @@ fn record_until_stopped(
         if stop.load(Ordering::SeqCst) {
             if got == 0 {
                 idle_after_stop += 1;
-                if idle_after_stop > 50 {
+                // The nodes are stopped when this is asked: what is still on its way
+                // is already in the sockets, and 10 empty looks (20 ms) see it in.
+                if idle_after_stop > 10 {
                     write_waiting(writer, shared);
                     break;
                 }
@@ -800,9 +802,17 @@ fn watch_nodes(
     progress: &mut dyn FnMut(&RevolutionRecord),
 ) -> Result<Option<i32>, String> {
     let mut shown = 0usize;
+    let mut rotor_log = LogTail::new(dir.join("rotor_sim.log"));
     loop {
         if crate::interrupt::received().is_some() {
             return Ok(None);
+        }
+        // rotor_sim has flown and published its last revolution and now only lingers
+        // so that reliable samples reach readers that are slow to acknowledge; the
+        // recorder's own wait for that revolution (`wait_final_revolution`) makes the
+        // linger moot here.
+        if rotor_log.has_line(FINISHED_LINE) {
+            return Ok(Some(0));
         }
         if let Ok(sh) = recorder.shared.lock() {
             let hist = sh.record.history();
@@ -833,7 +843,44 @@ fn watch_nodes(
                 ));
             }
         }
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+/// New lines of a growing log, read from where the last look stopped.
+struct LogTail {
+    path: PathBuf,
+    read: u64,
+    partial: String,
+}
+
+impl LogTail {
+    fn new(path: PathBuf) -> Self {
+        LogTail {
+            path,
+            read: 0,
+            partial: String::new(),
+        }
+    }
+
+    /// Some line written since the last call starts with `prefix`.
+    fn has_line(&mut self, prefix: &str) -> bool {
+        use std::io::{Read, Seek, SeekFrom};
+        let Ok(mut f) = std::fs::File::open(&self.path) else {
+            return false;
+        };
+        let mut new = Vec::new();
+        if f.seek(SeekFrom::Start(self.read)).is_err() || f.read_to_end(&mut new).is_err() {
+            return false;
+        }
+        self.read += new.len() as u64;
+        self.partial.push_str(&String::from_utf8_lossy(&new));
+        let mut found = false;
+        while let Some(end) = self.partial.find('\n') {
+            found |= self.partial[..end].starts_with(prefix);
+            self.partial.drain(..=end);
+        }
+        found
     }
 }
 
@@ -845,19 +892,23 @@ fn kill_all(children: &mut [(String, Child)]) {
     }
 }
 
-/// Wait (5 s at most) until the recorder holds a complete final revolution.
+/// Wait (5 s at most) until the recorder holds a complete final revolution: its
+/// samples, harmonics, controller status and trim state.
 fn wait_final_revolution(recorder: &Recorder) {
-    // The last status and samples are in flight when rotor_sim exits.
+    // The last status and samples are in flight when rotor_sim finishes.
     let t0 = Instant::now();
     while t0.elapsed() < Duration::from_secs(5) {
         let done = recorder.shared.lock().map(|s| {
             let r = &s.record;
-            r.revolutions > 0 && r.history().last().map(|h| h.revolution + 1) == Some(r.revolutions)
+            let last = Some(r.revolutions);
+            r.revolutions > 0
+                && r.history().last().map(|h| h.revolution + 1) == last
+                && r.last_trim.as_ref().map(|t| t.revolution + 1) == last
         });
         if done.unwrap_or(true) {
             break;
         }
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(2));
     }
 }
 

@@ -13,6 +13,7 @@
 pub mod dds_log;
 pub mod netns;
 pub mod node;
+pub mod poll;
 pub mod security;
 pub mod topics;
 pub mod trust;

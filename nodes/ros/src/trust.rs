@@ -27,6 +27,12 @@ pub type Prefix = [u8; 12];
 /// hex: `acf run` reads it from the node's log.
 pub const PARTICIPANT_LINE: &str = "acf: DDS participant ";
 
+/// What rotor_sim prints on stderr when its last revolution is flown and published,
+/// then the revolutions flown, before it lingers for reliable delivery: `acf run`
+/// ends the run once its recorder holds that revolution, without waiting out the
+/// linger.
+pub const FINISHED_LINE: &str = "acf: finished after revolutions ";
+
 /// The participant of a publisher, from a received message's publisher GID.
 pub fn prefix_of(gid: Gid) -> Prefix {
     let b = gid.to_bytes16();

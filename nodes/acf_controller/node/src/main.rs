@@ -41,7 +41,8 @@ fn main() -> ExitCode {
 fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<(), String> {
     let mut h = NodeHandle::new(setup, &["weights."])?;
     let t_in = setup.topic(&HUB_HARMONICS);
-    let sub = h.subscription::<HubHarmonics>(&t_in, &HUB_HARMONICS)?;
+    let mut sub = h.subscription::<HubHarmonics>(&t_in, &HUB_HARMONICS)?;
+    let mut wake = acf_ros::poll::Wakeup::new(&mut sub);
     let pub_cmd = h.publisher::<FlapCommand>(&setup.topic(&FLAP_COMMAND), &FLAP_COMMAND)?;
     let pub_status = h.publisher::<ControllerStatus>(&setup.topic(&STATUS), &STATUS)?;
     // HubHarmonics from the loop's analyser only (crate acf_ros::trust).
@@ -100,7 +101,7 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
                     ),
                 }
             }
-            Ok(None) => std::thread::sleep(Duration::from_micros(500)),
+            Ok(None) => wake.wait(Duration::from_millis(50)),
             Err(e) => h.log(
                 LogLevel::Error,
                 &format!("undecodable HubHarmonics on {t_in}: {e:?}"),

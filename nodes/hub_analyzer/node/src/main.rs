@@ -37,7 +37,8 @@ fn main() -> ExitCode {
 fn serve(setup: &NodeSetup, params: &hub_analyzer::AnalyzerParams) -> Result<(), String> {
     let mut h = NodeHandle::new(setup, &[])?;
     let t_rev = setup.topic(&REVOLUTION);
-    let sub = h.subscription::<RevolutionSamples>(&t_rev, &REVOLUTION)?;
+    let mut sub = h.subscription::<RevolutionSamples>(&t_rev, &REVOLUTION)?;
+    let mut wake = acf_ros::poll::Wakeup::new(&mut sub);
     let publ = h.publisher::<HubHarmonics>(&setup.topic(&HUB_HARMONICS), &HUB_HARMONICS)?;
     // RevolutionSamples from rotor_sim only: the participant acf run names (in a file
     // it writes once rotor_sim, started after this node, has printed it), or the first
@@ -84,7 +85,7 @@ fn serve(setup: &NodeSetup, params: &hub_analyzer::AnalyzerParams) -> Result<(),
                     ),
                 }
             }
-            Ok(None) => std::thread::sleep(Duration::from_micros(500)),
+            Ok(None) => wake.wait(Duration::from_millis(50)),
             Err(e) => h.log(
                 LogLevel::Error,
                 &format!("undecodable RevolutionSamples on {t_rev}: {e:?}"),

@@ -5,6 +5,7 @@
 // ParamError is large by design (file, line, key): errors are cold.
 #![allow(clippy::result_large_err)]
 
+pub mod live;
 pub mod lockstep;
 pub mod messages;
 pub mod params;

@@ -5,14 +5,17 @@
 
 use acf_msgs::std_types::{Clock, TFMessage, WrenchStamped};
 use acf_msgs::{FlapCommand, RevolutionSamples, RotorState, TrimState};
+use acf_ros::poll::Wakeup;
 use acf_ros::ros2_client::log::LogLevel;
 use acf_ros::ros2_client::{Publisher, Subscription};
 use acf_ros::topics::{CLOCK, FLAP_COMMAND, HUB_WRENCH, REVOLUTION, STATE, TF, TRIM};
 use acf_ros::trust::{Trust, Verdict, TRUST_FLAP_COMMAND};
 use acf_ros::{NodeHandle, NodeSetup};
+use rotor_sim_node::live::LiveQueue;
 use rotor_sim_node::messages::live_view;
 use rotor_sim_node::params::{RunSettings, LOCKSTEP_TIMEOUT};
 use rotor_sim_node::task::{Level, Revolution, RotorPort, RotorTask};
+use std::f64::consts::PI;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
@@ -59,24 +62,61 @@ struct DdsPort<'a> {
     cmd: Subscription<FlapCommand>,
     /// The controller's participant: commands (and `hold`) from any other are ignored.
     trust: Trust,
+    /// The live view waiting to go out.
+    live: LiveQueue<Live>,
+    /// Wakes `receive` when a command arrives.
+    wake: Wakeup,
+}
+
+/// One item of the live view: a step (RotorState, WrenchStamped and /clock), or the
+/// /clock at a revolution's end.
+enum Live {
+    Step(Box<(RotorState, WrenchStamped, Clock)>),
+    Clock(Clock),
+}
+
+impl DdsPort<'_> {
+    /// Publish one live-view item. Live view only: a dropped sample is fine, so errors
+    /// are not fatal.
+    fn send(&self, item: Live) {
+        match item {
+            Live::Step(s) => {
+                let (st, w, c) = *s;
+                let _ = self.state.publish(st);
+                let _ = self.wrench.publish(w);
+                let _ = self.clock.publish(c);
+            }
+            Live::Clock(c) => {
+                let _ = self.clock.publish(c);
+            }
+        }
+    }
+
+    /// Publish the live view still queued, due or not.
+    fn flush_live(&mut self) {
+        let items: Vec<Live> = self.live.drain().collect();
+        for item in items {
+            self.send(item);
+        }
+    }
+
+    /// Publish the next live-view item if it is due: true if one went out.
+    fn send_due(&mut self) -> bool {
+        match self.live.pop_due(Instant::now()) {
+            Some(item) => {
+                self.send(item);
+                true
+            }
+            None => false,
+        }
+    }
 }
 
 impl RotorPort for DdsPort<'_> {
     fn publish(&mut self, rev: &Revolution) -> Result<(), String> {
         let k = rev.result.revolution;
-        if self.run.publish_state {
-            for (st, w, c) in live_view(
-                &rev.result,
-                &rev.samples,
-                &self.scaling,
-                self.run.state_decimation,
-            ) {
-                // Live view only: a dropped sample is fine, so errors are not fatal.
-                let _ = self.state.publish(st);
-                let _ = self.wrench.publish(w);
-                let _ = self.clock.publish(c);
-            }
-        }
+        // The last revolution's view first, so that every stamp rises.
+        self.flush_live();
         let _ = self.tf.publish(rev.tf.clone());
         self.trim
             .publish(rev.trim.clone())
@@ -87,8 +127,42 @@ impl RotorPort for DdsPort<'_> {
                 self.t_rev
             )
         })?;
-        let _ = self.clock.publish(rev.clock);
+        // The live view goes out while the lockstep waits (`live`), at the steps'
+        // own times with `run.realtime`.
+        let mut items: Vec<(Live, f64)> = Vec::new();
+        if self.run.publish_state {
+            let azimuth = &rev.samples.azimuth;
+            let views = live_view(
+                &rev.result,
+                &rev.samples,
+                &self.scaling,
+                self.run.state_decimation,
+            );
+            let steps = (0..azimuth.len()).step_by(self.run.state_decimation.max(1));
+            for (j, view) in steps.zip(views) {
+                items.push((Live::Step(Box::new(view)), azimuth[j] / (2.0 * PI)));
+            }
+        }
+        items.push((Live::Clock(rev.clock), 1.0));
+        let period = self
+            .run
+            .realtime
+            .then(|| Duration::from_secs_f64(2.0 * PI / self.scaling.omega_rad_s));
+        self.live.push_revolution(Instant::now(), period, items);
         Ok(())
+    }
+
+    fn wait_until(&mut self, due: Instant) {
+        loop {
+            let now = Instant::now();
+            if now >= due {
+                return;
+            }
+            if !self.send_due() {
+                let next = self.live.next_due().unwrap_or(due).min(due);
+                std::thread::sleep(next.saturating_duration_since(now));
+            }
+        }
     }
 
     fn receive(&mut self, timeout_s: f64) -> Result<Option<FlapCommand>, String> {
@@ -111,7 +185,14 @@ impl RotorPort for DdsPort<'_> {
                     if start.elapsed().as_secs_f64() > timeout_s {
                         return Ok(None);
                     }
-                    std::thread::sleep(Duration::from_micros(500));
+                    // Waiting is when the live view goes out.
+                    if !self.send_due() {
+                        let now = Instant::now();
+                        let end = start + Duration::from_secs_f64(timeout_s);
+                        let until = self.live.next_due().unwrap_or(end).min(end);
+                        let d = until.saturating_duration_since(now);
+                        self.wake.wait(d.min(Duration::from_millis(50)));
+                    }
                 }
                 Err(e) => self.h.log(
                     LogLevel::Warn,
@@ -174,12 +255,15 @@ fn serve(
     let tf = h
         .publisher::<TFMessage>(&setup.topic(&TF), &TF)
         .map_err(f1)?;
-    let cmd = h
+    let mut cmd = h
         .subscription::<FlapCommand>(&t_cmd, &FLAP_COMMAND)
         .map_err(f1)?;
+    let wake = Wakeup::new(&mut cmd);
     let trust = Trust::from_env(TRUST_FLAP_COMMAND, &t_cmd).map_err(|e| (2u8, e))?;
     h.spin().map_err(f1)?;
 
+    // The rotor is built (modes, initial trim) while discovery runs.
+    let mut task = RotorTask::new(cfg, scaling, run.clone()).map_err(f1)?;
     // Revolution 0 is published only once the analyser listens: with a volatile late
     // joiner the lockstep would otherwise start without it.
     let timeout = run.lockstep_timeout_s;
@@ -193,7 +277,6 @@ fn serve(
         }
         std::thread::sleep(Duration::from_millis(5));
     }
-    let mut task = RotorTask::new(cfg, scaling, run.clone()).map_err(f1)?;
     h.log(
         LogLevel::Info,
         &format!(
@@ -215,10 +298,14 @@ fn serve(
         tf,
         cmd,
         trust,
+        live: LiveQueue::new(),
+        wake,
     };
     let r = task.run(&mut port);
-    if let Err(e) = &r {
-        h.log(LogLevel::Error, &e.to_string());
+    port.flush_live();
+    match &r {
+        Ok(_) => eprintln!("{}{}", acf_ros::trust::FINISHED_LINE, task.revolutions()),
+        Err(e) => h.log(LogLevel::Error, &e.to_string()),
     }
     linger();
     r.map(|_| ()).map_err(|e| (e.exit_code(), e.to_string()))

@@ -29,7 +29,9 @@ pub struct RunSettings {
     pub stop_on_hold: bool,
     /// Publish the per-step live view (rotor/state, rotor/hub_wrench, /clock).
     pub publish_state: bool,
-    /// Publish the live view every this many steps.
+    /// Publish the live view every this many steps. 10 by default: 36 steps of a
+    /// 360-step revolution, the share the bag keeps (`acf run
+    /// --record-live-view-every`), at a tenth of the every-step view's DDS cost.
     pub state_decimation: usize,
     /// Pace revolutions at real time (hardware in the loop) instead of as fast as possible.
     pub realtime: bool,
@@ -46,7 +48,7 @@ impl Default for RunSettings {
             lockstep_timeout_s: 30.0,
             stop_on_hold: true,
             publish_state: true,
-            state_decimation: 1,
+            state_decimation: 10,
             realtime: false,
             declared_limits: crate::lockstep::DeclaredLimits::default(),
         }

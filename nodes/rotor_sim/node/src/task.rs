@@ -66,6 +66,13 @@ pub trait RotorPort {
     fn timeout_s(&mut self, current: f64) -> f64 {
         current
     }
+    /// Wait until `due` (`run.realtime`'s pacing); the node publishes its live view
+    /// meanwhile.
+    fn wait_until(&mut self, due: Instant) {
+        if let Some(d) = due.checked_duration_since(Instant::now()) {
+            std::thread::sleep(d);
+        }
+    }
 }
 
 /// How a run ended normally.
@@ -213,6 +220,11 @@ impl RotorTask {
         }
     }
 
+    /// Revolutions flown so far.
+    pub fn revolutions(&self) -> u64 {
+        self.rotor.revolution()
+    }
+
     /// Wait for and take the command of the next revolution; returns its mode.
     fn await_command(
         &mut self,
@@ -259,10 +271,7 @@ impl RotorTask {
             let k = rev.result.revolution;
             port.publish(&rev).map_err(TaskError::Port)?;
             if self.run.realtime {
-                let due = wall0 + Duration::from_secs_f64(rev_period * (k + 1) as f64);
-                if let Some(d) = due.checked_duration_since(Instant::now()) {
-                    std::thread::sleep(d);
-                }
+                port.wait_until(wall0 + Duration::from_secs_f64(rev_period * (k + 1) as f64));
             }
             timeout = port.timeout_s(timeout);
             if !self.run.lockstep {

@@ -179,120 +179,197 @@ impl Points {
 /// segment's end point finite (its velocity is then zero, as on the segment's line).
 const TINY: f64 = 1e-300;
 
-/// Velocity per unit circulation 4 pi at p of the segment a -> b with squared core
-/// radius rc2: the closed form of `segment_velocity` with the core factor folded in,
-/// so that one expression holds everywhere and the loop needs no branch:
+/// a b + c, as one fused multiply-add when `FMA` (one rounding) and as a product and
+/// a sum otherwise (two roundings). A compile-time choice, so a build computes every
+/// point's sum the same way whatever the thread count.
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// What the kernel needs of segment k, computed once per segment: its start point a,
+/// r0 = b - a, l^2 = |r0|^2, the core term (rc^4 l^4 for Vatistas, rc^2 l^2 for
+/// Scully) and the scale l / (4 pi) that undoes the kernel's l-scaled lengths.
+#[derive(Clone, Copy)]
+struct Segment {
+    a: [f64; 3],
+    r0: [f64; 3],
+    l2: f64,
+    core: f64,
+    scale: f64,
+}
+
+impl Segment {
+    #[inline(always)]
+    fn of<const VATISTAS: bool, const FMA: bool>(segs: &Segments, k: usize) -> Segment {
+        let a = [segs.ax[k], segs.ay[k], segs.az[k]];
+        let r0 = [segs.bx[k] - a[0], segs.by[k] - a[1], segs.bz[k] - a[2]];
+        // The same operations as the kernel's r0.r1, so that at the end point b (where
+        // r1 = r0 to the bit) r0.r2 = r0.r1 - l^2 is exactly zero.
+        let l2 = madd::<FMA>(r0[2], r0[2], madd::<FMA>(r0[1], r0[1], r0[0] * r0[0]));
+        let rc2 = segs.rc2[k];
+        let core = if VATISTAS {
+            rc2 * rc2 * l2 * l2
+        } else {
+            rc2 * l2
+        };
+        Segment {
+            a,
+            r0,
+            l2,
+            core,
+            scale: l2.sqrt() / (4.0 * PI),
+        }
+    }
+}
+
+/// Velocity per unit circulation at p of the segment s, as (c, k) with
+/// v = Gamma s.scale k c: the closed form of `segment_velocity` with the core factor
+/// folded in, so that one expression holds everywhere and the loop needs no branch:
 ///   Vatistas n = 2: v = (r1 x r2) r0.(r1/|r1| - r2/|r2|) / sqrt(rc^4 |r0|^4 + |r1 x r2|^4)
 ///   Scully:         v = (r1 x r2) r0.(r1/|r1| - r2/|r2|) / (rc^2 |r0|^2 + |r1 x r2|^2)
 ///
 /// In its cheapest exact form, two square roots and one division per interaction
-/// (the divider and the square-root unit, not the adders, bound this loop): with
-/// D = rc^4 |r0|^4 + |r1 x r2|^4, t1 = sqrt(|r1|^2 D) and t2 = sqrt(|r2|^2 D), the
-/// Vatistas factor is (r0.r1 t2 - r0.r2 t1) / (t1 t2); the Scully one
-/// (r0.r1 |r2| - r0.r2 |r1|) / (|r1| |r2| (rc^2 |r0|^2 + |r1 x r2|^2)).
+/// (the divider, the square-root unit and the multipliers bound this loop, not the
+/// adders):
+/// - c = r0 x r1, which equals r1 x r2 since r2 = r1 - r0;
+/// - r0.r2 = r0.r1 - l^2;
+/// - |r_i|^2 l^2 = |c|^2 + (r0.r_i)^2 (Lagrange's identity, as r0 x r_i = c for both
+///   i), so the lengths come as l-scaled sums of squares, free of cancellation;
+/// - with D = rc^4 l^4 + |c|^4, t_i = sqrt(|r_i|^2 l^2 D), the Vatistas factor is
+///   l (r0.r1 t2 - r0.r2 t1) / (t1 t2); the Scully one, with n_i = |r_i| l,
+///   l (r0.r1 n2 - r0.r2 n1) / (n1 n2 (rc^2 l^2 + |c|^2)). The factor l is in s.scale.
 #[inline(always)]
-fn kernel(p: [f64; 3], a: [f64; 3], b: [f64; 3], rc2: f64, vatistas: bool) -> [f64; 3] {
+fn kernel<const VATISTAS: bool, const FMA: bool>(p: [f64; 3], s: &Segment) -> ([f64; 3], f64) {
+    let (a, r0) = (s.a, s.r0);
     let r1 = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
-    let r2 = [p[0] - b[0], p[1] - b[1], p[2] - b[2]];
-    let r0 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let c = [
-        r1[1] * r2[2] - r1[2] * r2[1],
-        r1[2] * r2[0] - r1[0] * r2[2],
-        r1[0] * r2[1] - r1[1] * r2[0],
+        madd::<FMA>(r0[1], r1[2], -(r0[2] * r1[1])),
+        madd::<FMA>(r0[2], r1[0], -(r0[0] * r1[2])),
+        madd::<FMA>(r0[0], r1[1], -(r0[1] * r1[0])),
     ];
-    let c2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-    let l2 = r0[0] * r0[0] + r0[1] * r0[1] + r0[2] * r0[2];
-    let a1 = r1[0] * r1[0] + r1[1] * r1[1] + r1[2] * r1[2];
-    let a2 = r2[0] * r2[0] + r2[1] * r2[1] + r2[2] * r2[2];
-    let d1 = r0[0] * r1[0] + r0[1] * r1[1] + r0[2] * r1[2];
-    let d2 = r0[0] * r2[0] + r0[1] * r2[1] + r0[2] * r2[2];
-    let k = if vatistas {
-        let d = rc2 * rc2 * l2 * l2 + c2 * c2;
+    let c2 = madd::<FMA>(c[2], c[2], madd::<FMA>(c[1], c[1], c[0] * c[0]));
+    let d1 = madd::<FMA>(r0[2], r1[2], madd::<FMA>(r0[1], r1[1], r0[0] * r1[0]));
+    let d2 = d1 - s.l2;
+    let a1 = madd::<FMA>(d1, d1, c2);
+    let a2 = madd::<FMA>(d2, d2, c2);
+    let k = if VATISTAS {
+        let d = madd::<FMA>(c2, c2, s.core);
         let t1 = (a1 * d).max(TINY).sqrt();
         let t2 = (a2 * d).max(TINY).sqrt();
-        (d1 * t2 - d2 * t1) / (t1 * t2)
+        madd::<FMA>(d1, t2, -(d2 * t1)) / (t1 * t2)
     } else {
         let n1 = a1.max(TINY).sqrt();
         let n2 = a2.max(TINY).sqrt();
-        (d1 * n2 - d2 * n1) / (n1 * n2 * (rc2 * l2 + c2).max(TINY))
+        madd::<FMA>(d1, n2, -(d2 * n1)) / (n1 * n2 * (s.core + c2).max(TINY))
     };
-    [c[0] * k, c[1] * k, c[2] * k]
+    (c, k)
+}
+
+/// Which build of the loops this CPU runs: AVX-512F or AVX2, each with FMA, or the
+/// portable one.
+#[derive(Clone, Copy)]
+enum Isa {
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    Portable,
+}
+
+fn isa() -> Isa {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            return Isa::Avx512;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            return Isa::Avx2;
+        }
+    }
+    Isa::Portable
 }
 
 /// Velocity induced at every point by every segment, added to `out`. For each point
 /// the sum runs over the segments in their order, so the result does not depend on
 /// how the points are split between threads. The loop runs over points innermost, so
-/// it vectorizes without reordering any sum.
+/// it vectorizes without reordering any sum. On a CPU with FMA the products and sums
+/// are fused (the same on every thread); elsewhere `induce_portable` runs, which
+/// agrees to rounding.
 pub fn induce(points: &Points, segs: &Segments, core: Core, out: &mut Points) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") {
-        // SAFETY: the CPU has AVX-512F, checked just above.
-        unsafe {
-            match core {
-                Core::Vatistas2 => induce_avx512::<true>(points, segs, out),
-                Core::Scully => induce_avx512::<false>(points, segs, out),
+    let vat = core == Core::Vatistas2;
+    match isa() {
+        // SAFETY: the CPU has AVX-512F and FMA, checked by `isa`.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => unsafe {
+            if vat {
+                induce_avx512::<true>(points, segs, out)
+            } else {
+                induce_avx512::<false>(points, segs, out)
             }
-        }
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
-        unsafe {
-            match core {
-                Core::Vatistas2 => induce_avx2::<true>(points, segs, out),
-                Core::Scully => induce_avx2::<false>(points, segs, out),
+        },
+        // SAFETY: the CPU has AVX2 and FMA, checked by `isa`.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe {
+            if vat {
+                induce_avx2::<true>(points, segs, out)
+            } else {
+                induce_avx2::<false>(points, segs, out)
             }
-        }
-        return;
-    }
-    match core {
-        Core::Vatistas2 => induce_core::<true>(points, segs, out),
-        Core::Scully => induce_core::<false>(points, segs, out),
+        },
+        Isa::Portable => induce_portable(points, segs, core, out),
     }
 }
 
-/// `induce` without the runtime dispatch: the portable build of the same code (SSE2,
-/// two points per instruction, on x86_64), bit-identical to the dispatched ones.
+/// `induce` without the runtime dispatch and without FMA: the portable build of the
+/// same code (SSE2, two points per instruction, on x86_64).
 pub fn induce_portable(points: &Points, segs: &Segments, core: Core, out: &mut Points) {
     match core {
-        Core::Vatistas2 => induce_core::<true>(points, segs, out),
-        Core::Scully => induce_core::<false>(points, segs, out),
+        Core::Vatistas2 => induce_core::<true, false>(points, segs, out),
+        Core::Scully => induce_core::<false, false>(points, segs, out),
     }
 }
 
-/// `induce_core` compiled for AVX-512F: eight points per instruction, no FMA
-/// (bit-identical, as `induce_avx2`).
+/// `induce_core` compiled for AVX-512F with FMA: eight points per instruction.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 unsafe fn induce_avx512<const VATISTAS: bool>(points: &Points, segs: &Segments, out: &mut Points) {
-    induce_core::<VATISTAS>(points, segs, out)
+    induce_core::<VATISTAS, true>(points, segs, out)
 }
 
-/// `induce_core` compiled for AVX2: the same operations in the same order, four points
-/// per instruction. No FMA is enabled, so every result is bit-identical to the
-/// portable build's (IEEE add, multiply, divide and square root are exactly rounded).
+/// `induce_core` compiled for AVX2 with FMA: four points per instruction, the same
+/// operations in the same order as the AVX-512 build, so the two agree to the bit.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 unsafe fn induce_avx2<const VATISTAS: bool>(points: &Points, segs: &Segments, out: &mut Points) {
-    induce_core::<VATISTAS>(points, segs, out)
+    induce_core::<VATISTAS, true>(points, segs, out)
 }
 
 #[inline(always)]
-fn induce_core<const VATISTAS: bool>(points: &Points, segs: &Segments, out: &mut Points) {
+fn induce_core<const VATISTAS: bool, const FMA: bool>(
+    points: &Points,
+    segs: &Segments,
+    out: &mut Points,
+) {
     let n = points.len();
     let (px, py, pz) = (&points.x[..n], &points.y[..n], &points.z[..n]);
     let (ox, oy, oz) = (&mut out.x[..n], &mut out.y[..n], &mut out.z[..n]);
     for k in 0..segs.len() {
-        let a = [segs.ax[k], segs.ay[k], segs.az[k]];
-        let b = [segs.bx[k], segs.by[k], segs.bz[k]];
-        let g = segs.gamma[k] / (4.0 * PI);
-        let rc2 = segs.rc2[k];
+        let s = Segment::of::<VATISTAS, FMA>(segs, k);
+        let g = segs.gamma[k] * s.scale;
         for i in 0..n {
-            let v = kernel([px[i], py[i], pz[i]], a, b, rc2, VATISTAS);
-            ox[i] += g * v[0];
-            oy[i] += g * v[1];
-            oz[i] += g * v[2];
+            let (c, kk) = kernel::<VATISTAS, FMA>([px[i], py[i], pz[i]], &s);
+            let gk = g * kk;
+            ox[i] = madd::<FMA>(gk, c[0], ox[i]);
+            oy[i] = madd::<FMA>(gk, c[1], oy[i]);
+            oz[i] = madd::<FMA>(gk, c[2], oz[i]);
         }
     }
 }
@@ -300,44 +377,59 @@ fn induce_core<const VATISTAS: bool>(points: &Points, segs: &Segments, out: &mut
 /// The z component of the velocity per unit circulation at every point of segment k,
 /// written to `out` (for influence coefficients).
 pub fn unit_z(points: &Points, segs: &Segments, k: usize, core: Core, out: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") {
-        // SAFETY: the CPU has AVX-512F, checked just above.
-        unsafe { unit_z_avx512(points, segs, k, core, out) };
-        return;
+    let vat = core == Core::Vatistas2;
+    match isa() {
+        // SAFETY: the CPU has AVX-512F and FMA, checked by `isa`.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => unsafe { unit_z_avx512(points, segs, k, vat, out) },
+        // SAFETY: the CPU has AVX2 and FMA, checked by `isa`.
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => unsafe { unit_z_avx2(points, segs, k, vat, out) },
+        Isa::Portable => {
+            if vat {
+                unit_z_core::<true, false>(points, segs, k, out)
+            } else {
+                unit_z_core::<false, false>(points, segs, k, out)
+            }
+        }
     }
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2, checked just above.
-        unsafe { unit_z_avx2(points, segs, k, core, out) };
-        return;
-    }
-    unit_z_core(points, segs, k, core, out)
 }
 
-/// `unit_z_core` compiled for AVX-512F (bit-identical, as `induce_avx2`).
+/// `unit_z_core` compiled for AVX-512F with FMA.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn unit_z_avx512(points: &Points, segs: &Segments, k: usize, core: Core, out: &mut [f64]) {
-    unit_z_core(points, segs, k, core, out)
+#[target_feature(enable = "avx512f,fma")]
+unsafe fn unit_z_avx512(points: &Points, segs: &Segments, k: usize, vat: bool, out: &mut [f64]) {
+    if vat {
+        unit_z_core::<true, true>(points, segs, k, out)
+    } else {
+        unit_z_core::<false, true>(points, segs, k, out)
+    }
 }
 
-/// `unit_z_core` compiled for AVX2 (bit-identical, as `induce_avx2`).
+/// `unit_z_core` compiled for AVX2 with FMA (bit-identical to the AVX-512 build).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn unit_z_avx2(points: &Points, segs: &Segments, k: usize, core: Core, out: &mut [f64]) {
-    unit_z_core(points, segs, k, core, out)
+#[target_feature(enable = "avx2,fma")]
+unsafe fn unit_z_avx2(points: &Points, segs: &Segments, k: usize, vat: bool, out: &mut [f64]) {
+    if vat {
+        unit_z_core::<true, true>(points, segs, k, out)
+    } else {
+        unit_z_core::<false, true>(points, segs, k, out)
+    }
 }
 
 #[inline(always)]
-fn unit_z_core(points: &Points, segs: &Segments, k: usize, core: Core, out: &mut [f64]) {
-    let a = [segs.ax[k], segs.ay[k], segs.az[k]];
-    let b = [segs.bx[k], segs.by[k], segs.bz[k]];
-    let rc2 = segs.rc2[k];
-    let vat = core == Core::Vatistas2;
-    for (i, o) in out.iter_mut().enumerate().take(points.len()) {
-        let v = kernel([points.x[i], points.y[i], points.z[i]], a, b, rc2, vat);
-        *o = v[2] / (4.0 * PI);
+fn unit_z_core<const VATISTAS: bool, const FMA: bool>(
+    points: &Points,
+    segs: &Segments,
+    k: usize,
+    out: &mut [f64],
+) {
+    let s = Segment::of::<VATISTAS, FMA>(segs, k);
+    let n = points.len();
+    let (px, py, pz) = (&points.x[..n], &points.y[..n], &points.z[..n]);
+    for (i, o) in out[..n].iter_mut().enumerate() {
+        let (c, kk) = kernel::<VATISTAS, FMA>([px[i], py[i], pz[i]], &s);
+        *o = s.scale * kk * c[2];
     }
 }
 
@@ -411,7 +503,8 @@ mod tests {
     }
 
     /// The branch-free kernel agrees with the reference segment formula for both cores,
-    /// near and far, on and beside the segment's line and at its end points.
+    /// near and far, on and beside the segment's line, at and near its end points; the
+    /// portable build (no FMA) agrees with the dispatched one to rounding.
     #[test]
     fn soa_kernel_matches_reference() {
         let a = Vector3::new(0.1, -0.2, 0.05);
@@ -428,6 +521,10 @@ mod tests {
             a,
             b,
             (a + b) * 0.5,
+            // Near an end point and on the line beyond it: where the l-scaled lengths
+            // must not cancel.
+            b + Vector3::new(1e-7, -2e-7, 0.5e-7),
+            b + (b - a) * 0.3 + Vector3::new(0.0, 1e-9, 0.0),
         ];
         for p in &probes {
             pts.push(p);
@@ -442,6 +539,15 @@ mod tests {
                 assert!(
                     (got - want).norm() <= 1e-12 * (1.0 + want.norm()),
                     "{core:?} point {i}: {got} vs {want}"
+                );
+            }
+            let mut portable = Points::zeros(pts.len());
+            induce_portable(&pts, &segs, core, &mut portable);
+            for i in 0..pts.len() {
+                let (p, d) = (portable.get(i), out.get(i));
+                assert!(
+                    (p - d).norm() <= 1e-14 * (1.0 + d.norm()),
+                    "{core:?} point {i}: portable {p} vs {d}"
                 );
             }
             let mut z = vec![0.0; pts.len()];
