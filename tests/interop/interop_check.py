@@ -574,6 +574,65 @@ def wait_children(proc, n: int, timeout: float, settle: float = 1.5):
     time.sleep(settle)
 
 
+def stamp_s(st) -> float:
+    return st.sec + 1e-9 * st.nanosec
+
+
+def check_live_pacing(R: Results, peer: Peer):
+    """With run.realtime the live view goes out at the steps' own times, not in a burst
+    per revolution: the steps of one revolution arrive spread over at least half of
+    their sim-time span, and /clock advances one live-view step (10 deg by default) at a
+    time."""
+    rst, arr = peer.msgs["rotor/state"], peer.arrival["rotor/state"]
+    by_rev: dict[int, list[tuple[float, float]]] = {}
+    for s, t in zip(rst, arr):
+        by_rev.setdefault(s.revolution, []).append((stamp_s(s.header.stamp), t))
+    ratios = []
+    for k, pts in sorted(by_rev.items()):
+        if len(pts) >= 10:
+            sim = max(p[0] for p in pts) - min(p[0] for p in pts)
+            wall = max(p[1] for p in pts) - min(p[1] for p in pts)
+            if sim > 0:
+                ratios.append((k, len(pts), wall / sim))
+    R.check("RotorState paced in real time: a revolution's steps arrive over >= 0.5 of "
+            "their sim-time span", bool(ratios) and all(r >= 0.5 for _, _, r in ratios),
+            f"(revolution, steps, wall/sim) {[(k, n, round(r, 3)) for k, n, r in ratios]}")
+    clocks = [stamp_s(c.clock) for c in peer.msgs["/clock"]]
+    steps = sorted(b - a for a, b in zip(clocks, clocks[1:]))
+    # One live-view step of the main job: 10 of 360 steps of a revolution at 44.4 rad/s.
+    step = 2 * math.pi / 44.4 * 10 / 360
+    p90 = steps[int(0.9 * (len(steps) - 1))] if steps else float("inf")
+    R.check(f"/clock advances a live-view step ({1e3 * step:.2f} ms) at a time: 90% of "
+            f"{len(steps)} steps <= 2 of them", p90 <= 2 * step + 1e-6,
+            f"90th percentile {1e3 * p90:.2f} ms")
+
+
+def check_rosout(R: Results, logs: list):
+    """Every node speaks on /rosout: the analyser when it starts analysing, the
+    controller at each phase change."""
+    by_node: dict[str, list[str]] = {}
+    for m in logs:
+        by_node.setdefault(m.name.lstrip("/").rsplit("/", 1)[-1], []).append(m.msg)
+    ctl = by_node.get("acf_controller", [])
+    for phase in ("identify", "control"):
+        R.check(f"/rosout: acf_controller says it enters phase {phase}",
+                any(line.startswith(f"phase {phase} ") for line in ctl),
+                f"acf_controller said {ctl[:6]}")
+    ana = by_node.get("hub_analyzer", [])
+    R.check("/rosout: hub_analyzer says it is analysing", any(l.startswith("analysing") for l in ana),
+            f"hub_analyzer said {ana[:3]}; nodes heard {sorted(by_node)}")
+
+
+def subscribe_rosout(node, keep: list):
+    from rcl_interfaces.msg import Log
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    qos = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    return node.create_subscription(Log, "/rosout", keep.append, qos)
+
+
 def phase_acf_run(R: Results, open_peer, tmp: pathlib.Path, doc: dict, show: dict):
     out = tmp / "run"
     out.mkdir()
@@ -590,6 +649,8 @@ def phase_acf_run(R: Results, open_peer, tmp: pathlib.Path, doc: dict, show: dic
         node = open_peer()
         peer = Peer(node, "/")
         peer.subscribe_all()
+        logs: list = []
+        peer.subs.append(subscribe_rosout(node, logs))
     except BaseException:
         run.stop()
         raise
@@ -616,6 +677,8 @@ def phase_acf_run(R: Results, open_peer, tmp: pathlib.Path, doc: dict, show: dic
         # Whatever was in flight when the run ended.
         spin_until(node, lambda: False, 0.3)
         check_messages(R, peer, doc)
+        check_live_pacing(R, peer)
+        check_rosout(R, logs)
     finally:
         run.stop()
         for s in peer.subs:

@@ -52,6 +52,7 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
     // The parameters as they stand: a live change is applied to them and converted by
     // the same table as at start-up, so no key is named here.
     let mut live = setup.params.clone();
+    let mut said = Said::default();
     loop {
         match sub.take() {
             Ok(Some((hh, info))) => {
@@ -86,6 +87,9 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
                 }
                 match c.on_harmonics(&hh) {
                     Ok((cmd, status)) => {
+                        if let Some(line) = said.phase_or_step(&status) {
+                            h.log(LogLevel::Info, &line);
+                        }
                         // Status first: when rotor_sim sees the command, the status of
                         // the same revolution is already out.
                         pub_status
@@ -107,5 +111,39 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
                 &format!("undecodable HubHarmonics on {t_in}: {e:?}"),
             ),
         }
+    }
+}
+
+/// What the controller last said on /rosout: a line goes out when its phase or step
+/// changes (a handful per run), not per revolution.
+#[derive(Default)]
+struct Said {
+    phase: String,
+    step: u32,
+}
+
+impl Said {
+    /// The line for `st` when its phase or step differs from the last said.
+    fn phase_or_step(&mut self, st: &acf_msgs::ControllerStatus) -> Option<String> {
+        if st.phase == self.phase && st.step == self.step {
+            return None;
+        }
+        let line = if st.phase != self.phase {
+            format!(
+                "phase {} after revolution {} (step {}, sqrt(J_z) {:.4e}, baseline {:.4e})",
+                st.phase, st.revolution, st.step, st.sqrt_jz, st.baseline_sqrt_jz
+            )
+        } else {
+            format!(
+                "step {} after revolution {} (sqrt(J_z) {:.4e}, {:.1}% of the baseline)",
+                st.step,
+                st.revolution,
+                st.sqrt_jz,
+                100.0 * st.sqrt_jz / st.baseline_sqrt_jz.max(f64::MIN_POSITIVE)
+            )
+        };
+        self.phase = st.phase.clone();
+        self.step = st.step;
+        Some(line)
     }
 }

@@ -71,6 +71,16 @@ fn serve(setup: &NodeSetup, params: &hub_analyzer::AnalyzerParams) -> Result<(),
                 }
                 match hub_analyzer::analyze(&s, params) {
                     Ok(hh) => {
+                        if last.is_none() {
+                            h.log(
+                                LogLevel::Info,
+                                &format!(
+                                    "analysing: first RevolutionSamples({}) on {t_rev}, {} steps",
+                                    s.revolution,
+                                    s.azimuth.len()
+                                ),
+                            );
+                        }
                         last = Some(s.revolution);
                         publ.publish(hh).map_err(|e| {
                             format!("cannot publish HubHarmonics({}): {e:?}", s.revolution)
