@@ -54,6 +54,9 @@ enum Cmd {
         #[command(subcommand)]
         cmd: cmd::keystore::KeystoreCmd,
     },
+    /// Run a command in a fresh private network namespace (loopback only), where a
+    /// bag player, a recorder, nodes and ROS 2 peers started together can meet.
+    Netns(cmd::netns::Flags),
     /// Validate or show params files.
     Params {
         #[command(subcommand)]
@@ -73,6 +76,7 @@ fn main() -> ExitCode {
         Cmd::Paper(flags) => cmd::paper::run(flags),
         Cmd::Bag { cmd } => cmd::bag::run(cmd),
         Cmd::Keystore { cmd } => cmd::keystore::run(cmd),
+        Cmd::Netns(flags) => cmd::netns::run(flags),
         Cmd::Params { cmd } => cmd::params::run(cmd),
     }
 }

@@ -118,15 +118,32 @@ pub fn play(bag: &Path, rate: f64, topics: &[String], subscribers: usize) -> Res
     Ok(sent)
 }
 
-/// Record every topic of the contract into `dir` until `idle_s` seconds pass without a
-/// message (after the first), or `max_s` in all.
+/// How long `record` waits silently before it says nothing has come.
+const NOTHING_YET: Duration = Duration::from_secs(5);
+
+/// Record every topic of the contract (and /rosout) into a new bag in `dir` until
+/// `idle_s` seconds pass without a message (after the first), `max_s` in all, or
+/// SIGINT/SIGTERM (when caught); the messages recorded.
 pub fn record(dir: &Path, idle_s: f64, max_s: f64) -> Result<u64, String> {
     let mut w = BagWriter::create(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     add_topics(&mut w).map_err(|e| format!("{e}"))?;
     let rec = Recorder::start(w, 1.0, Accept::Everyone)?;
+    let names: Vec<String> = ALL
+        .iter()
+        .map(absolute)
+        .chain(std::iter::once(ROSOUT.to_string()))
+        .collect();
+    eprintln!(
+        "acf bag record: recording {} ({}) into {}: until {idle_s} s after the last message, \
+         {max_s} s at most, or Ctrl-C",
+        names.len(),
+        names.join(" "),
+        dir.display()
+    );
     let start = Instant::now();
     let mut last_count = 0;
     let mut last_change = Instant::now();
+    let mut said_nothing = false;
     loop {
         std::thread::sleep(Duration::from_millis(50));
         let n = rec.shared.lock().map(|s| s.written).unwrap_or(0);
@@ -134,8 +151,17 @@ pub fn record(dir: &Path, idle_s: f64, max_s: f64) -> Result<u64, String> {
             last_count = n;
             last_change = Instant::now();
         }
+        if n == 0 && !said_nothing && start.elapsed() > NOTHING_YET {
+            said_nothing = true;
+            eprintln!(
+                "acf bag record: nothing yet after {} s: is the loop running in this network \
+                 namespace, on this ROS_DOMAIN_ID? Still waiting",
+                NOTHING_YET.as_secs()
+            );
+        }
         if (n > 0 && last_change.elapsed().as_secs_f64() > idle_s)
             || start.elapsed().as_secs_f64() > max_s
+            || crate::interrupt::received().is_some()
         {
             break;
         }

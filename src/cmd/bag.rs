@@ -22,6 +22,10 @@ pub enum BagCmd {
         /// Wait for this many subscribers on each played reliable topic first.
         #[arg(long, default_value_t = 1)]
         wait_subscribers: usize,
+        /// Publish on a network that reaches other machines (refused by default: run
+        /// where the loop runs, inside its private namespace, e.g. `acf netns -- ...`).
+        #[arg(long)]
+        host_network: bool,
     },
     /// Copy a bag whose writer died (no footer, no metadata.yaml) into a complete one
     /// that every reader opens: every message up to where it was cut.
@@ -40,6 +44,10 @@ pub enum BagCmd {
         /// Stop after this many seconds in all.
         #[arg(long, default_value_t = 3600.0)]
         max: f64,
+        /// Listen on a network that reaches other machines (refused by default, as for
+        /// `acf bag play`).
+        #[arg(long)]
+        host_network: bool,
     },
 }
 
@@ -68,8 +76,20 @@ pub fn run(cmd: BagCmd) -> ExitCode {
             rate,
             topics,
             wait_subscribers,
-        } => play(&bag, rate, &topics, wait_subscribers),
-        BagCmd::Record { dir, idle, max } => record(&dir, idle, max),
+            host_network,
+        } => match private_network("acf bag play", host_network) {
+            Ok(()) => play(&bag, rate, &topics, wait_subscribers),
+            Err(code) => code,
+        },
+        BagCmd::Record {
+            dir,
+            idle,
+            max,
+            host_network,
+        } => match private_network("acf bag record", host_network) {
+            Ok(()) => record(&dir, idle, max),
+            Err(code) => code,
+        },
         BagCmd::Repair { bag, out } => repair(&bag, out),
     }
 }
@@ -164,9 +184,36 @@ fn play(bag: &Path, rate: f64, topics: &[String], wait_subscribers: usize) -> Ex
     }
 }
 
-/// Record until the topics go quiet; the count of messages recorded.
+/// Ok when DDS may open sockets here: a namespace with loopback only, or the host
+/// network when asked for. Checked before any socket exists, so a refusal sends
+/// nothing.
+fn private_network(cmd: &str, host_network: bool) -> Result<(), ExitCode> {
+    let beyond = acf_ros::netns::interfaces_beyond_loopback();
+    if host_network || beyond.is_empty() {
+        return Ok(());
+    }
+    eprintln!(
+        "{cmd}: this network reaches other machines (interfaces {}), where DDS discovery \
+         would multicast. Run it where the loop runs, inside its private namespace \
+         (`acf netns -- sh -c '...'` runs a shell line in a fresh one; README, \"Network \
+         namespace\"), or pass --host-network to use this network",
+        beyond.join(", ")
+    );
+    Err(ExitCode::from(2))
+}
+
+/// Record until the topics go quiet (or SIGINT/SIGTERM); the count of messages
+/// recorded. The bag is finished (footer, metadata.yaml) either way.
 fn record(dir: &Path, idle: f64, max: f64) -> ExitCode {
+    acf::interrupt::catch();
     match acf::play::record(dir, idle, max) {
+        Ok(n) if acf::interrupt::received().is_some() => {
+            println!(
+                "acf bag record: interrupted; {n} messages into {}, finished",
+                dir.display()
+            );
+            ExitCode::from(acf::interrupt::EXIT_CODE)
+        }
         Ok(n) => {
             println!("acf bag record: {n} messages into {}", dir.display());
             ExitCode::SUCCESS

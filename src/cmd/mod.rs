@@ -6,6 +6,7 @@ pub mod bag;
 pub mod fault;
 pub mod keystore;
 pub mod modes;
+pub mod netns;
 pub mod paper;
 pub mod params;
 pub mod report;

@@ -14,6 +14,23 @@ pub fn inside() -> bool {
     std::env::var_os(MARKER).is_some()
 }
 
+/// The network interfaces of this process's namespace other than loopback (from
+/// /proc/net/dev, which, unlike /sys/class/net, follows the namespace): empty inside
+/// a private namespace, where no packet can leave the machine.
+pub fn interfaces_beyond_loopback() -> Vec<String> {
+    std::fs::read_to_string("/proc/net/dev")
+        .map(|t| {
+            t.lines()
+                .skip(2)
+                .filter_map(|l| l.split(':').next())
+                .map(|n| n.trim().to_string())
+                .filter(|n| !n.is_empty() && n != "lo")
+                .collect()
+        })
+        // Unreadable: assume the worst, a network that reaches other machines.
+        .unwrap_or_else(|_| vec!["(unknown: /proc/net/dev unreadable)".into()])
+}
+
 /// The shell set-up run inside the namespace before the command.
 pub const SETUP: &str =
     "ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo";
