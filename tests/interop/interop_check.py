@@ -103,6 +103,71 @@ def section(doc: dict, node: str) -> dict:
     raise KeyError(node)
 
 
+def params_descriptions() -> dict[str, dict[str, str]]:
+    """Description per parameter per node, as `acf params show` prints it after `#`."""
+    out = subprocess.run([str(BIN / "acf"), "params", "show", str(PARAMS)], cwd=ROOT,
+                         capture_output=True, text=True, check=True).stdout
+    desc: dict[str, dict[str, str]] = {}
+    cur = None
+    for line in out.splitlines():
+        m = re.match(r"^(/?[A-Za-z_][\w/]*):\s*$", line)
+        if m:
+            cur = m.group(1).lstrip("/")
+            desc[cur] = {}
+            continue
+        m = re.match(r"^\s+([A-Za-z_][\w.]*)\s+=.*?\s#\s(.*)\s\[[^\]]*\]\s*$", line)
+        if m and cur:
+            desc[cur][m.group(1)] = m.group(2)
+    return desc
+
+
+# Parameters each node accepts while running (the rest are read-only): NodeHandle::new's
+# `live` lists in the node binaries.
+LIVE_PARAMS = {"acf_controller": {"weights.z", "weights.u", "weights.du"},
+               "rotor_sim": {"lockstep.timeout_s"}, "hub_analyzer": set()}
+
+
+def check_describe(R: Results, peer: Peer, ns: str, node: str, descriptions: dict):
+    """`ros2 param describe`: every parameter with the description of `acf params show`,
+    read-only unless it may change while running, its declared range; an unknown name is
+    described as not set."""
+    from rcl_interfaces.msg import ParameterType as T
+
+    fq = full_name(ns, node)
+    want = descriptions.get(node, {})
+    names = sorted(want)
+    try:
+        got = peer.describe_params(fq, names + ["no_such_parameter", "use_sim_time"])
+    except TimeoutError as e:
+        R.fail(f"param describe {fq}", str(e))
+        return
+    wrong_desc = [f"{n}: {got[n].description!r}, show says {want[n]!r}" for n in names
+                  if got[n].description != want[n]]
+    R.check(f"param describe {fq}: {len(names)} descriptions equal `acf params show`'s",
+            not wrong_desc, "; ".join(wrong_desc[:3]))
+    live = LIVE_PARAMS[node]
+    wrong_ro = [f"{n}: read_only {got[n].read_only}" for n in names if got[n].read_only == (n in live)]
+    R.check(f"param describe {fq}: read-only but for {sorted(live)}", not wrong_ro, "; ".join(wrong_ro[:5]))
+    untyped = [n for n in names if got[n].type == T.PARAMETER_NOT_SET]
+    R.check(f"param describe {fq}: every parameter has its type", not untyped, f"{untyped[:5]}")
+    ranged = [n for n in names if got[n].floating_point_range or got[n].integer_range]
+    R.check(f"param describe {fq}: {len(ranged)} parameters carry a numeric range", bool(ranged) or not names,
+            "no descriptor has floating_point_range or integer_range")
+    u = got["no_such_parameter"]
+    R.check(f"param describe {fq} no_such_parameter: not set (negative check)",
+            u.type == T.PARAMETER_NOT_SET, f"type {u.type}")
+    R.check(f"param describe {fq} use_sim_time: says what it does", "rosout" in got["use_sim_time"].description,
+            f"{got['use_sim_time'].description!r}")
+
+
+def check_clock_type(R: Results, node):
+    """/clock has one type, rosgraph_msgs/msg/Clock (ros2-client once subscribed it as
+    builtin_interfaces/msg/Time, so the graph showed both)."""
+    types = dict(node.get_topic_names_and_types()).get("/clock", [])
+    R.check(f"topic list -t: /clock has the one type rosgraph_msgs/msg/Clock ({types})",
+            types == ["rosgraph_msgs/msg/Clock"], f"types {types}")
+
+
 def params_show() -> dict[str, set[str]]:
     """Parameter names per node from `acf params show` (every declared parameter)."""
     out = subprocess.run([str(BIN / "acf"), "params", "show", str(PARAMS)], cwd=ROOT,
@@ -187,12 +252,12 @@ class Peer:
                 cls, full_name(self.ns, rel), cb, qos_for(reliable, 200 if reliable else 10)))
 
     def client(self, node: str, srv: str):
-        from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
+        from rcl_interfaces.srv import DescribeParameters, GetParameters, ListParameters, SetParameters
 
         key = (node, srv)
         if key not in self.clients:
             cls = {"list_parameters": ListParameters, "get_parameters": GetParameters,
-                   "set_parameters": SetParameters}[srv]
+                   "set_parameters": SetParameters, "describe_parameters": DescribeParameters}[srv]
             self.clients[key] = self.node.create_client(cls, f"{node}/{srv}")
         return self.clients[key]
 
@@ -202,6 +267,14 @@ class Peer:
         req = ListParameters.Request()
         req.depth = ListParameters.Request.DEPTH_RECURSIVE
         return list(call_service(self.node, self.client(node, "list_parameters"), req).result.names)
+
+    def describe_params(self, node: str, names: list[str]) -> dict:
+        from rcl_interfaces.srv import DescribeParameters
+
+        req = DescribeParameters.Request()
+        req.names = names
+        res = call_service(self.node, self.client(node, "describe_parameters"), req)
+        return dict(zip(names, res.descriptors))
 
     def get_params(self, node: str, names: list[str]) -> dict:
         from rcl_interfaces.srv import GetParameters
@@ -665,8 +738,11 @@ def phase_acf_run(R: Results, open_peer, tmp: pathlib.Path, doc: dict, show: dic
         overrides = {"rotor_sim": {"lockstep.timeout_s": 30.0, "run.realtime": True,
                                    "lockstep.stop_on_hold": False},
                      "acf_controller": {"weights.u": live[1]} if live else {}}
+        descriptions = params_descriptions()
         for n in NODES:
             check_params(R, peer, doc, "/", n, overrides.get(n, {}), show)
+            check_describe(R, peer, "/", n, descriptions)
+        check_clock_type(R, node)
         R.check("acf run still running after the graph and parameter checks", run.poll() is None,
                 f"exited {run.poll()} before the checks finished")
         if live:

@@ -2,11 +2,12 @@
 
 use crate::topics::TopicSpec;
 use acf_common::{
-    collect_entries, resolve, resolve_topic, ParamDecl, ParamErrors, ParamValue, ParamsFile,
-    Resolved, RosArgs,
+    collect_entries, resolve, resolve_topic, Constraint, ParamDecl, ParamErrors, ParamValue,
+    ParamsFile, Resolved, RosArgs,
 };
 use ros2_client::dds::rustdds::DomainParticipantBuilder;
 use ros2_client::log::LogLevel;
+use ros2_client::parameters::{NumericRange, ParameterDescriptor, ParameterType};
 use ros2_client::rosout::RosoutRaw;
 use ros2_client::{
     Context, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
@@ -199,6 +200,73 @@ pub fn participant(context: &Context) -> crate::trust::Prefix {
     p
 }
 
+/// Whether `name` may change while the node runs: listed in `live`, or under a listed
+/// dotted prefix ending in '.'.
+fn is_live(live: &[String], name: &str) -> bool {
+    live.iter()
+        .any(|l| l == name || (l.ends_with('.') && name.starts_with(l.as_str())))
+}
+
+/// The `rcl_interfaces/msg/ParameterDescriptor` of a declaration, as `ros2 param
+/// describe` shows it: the description `acf params show` prints, the numeric range (a
+/// double or integer range; step 0, i.e. any value in it), the other constraints as
+/// `additional_constraints`, and read-only unless the parameter may change while the
+/// node runs (the validator refuses those sets with the same reason).
+pub fn descriptor(decl: &ParamDecl, live: bool) -> ParameterDescriptor {
+    let mut range = NumericRange::NotSpecified;
+    let mut others = Vec::new();
+    for c in &decl.constraints {
+        match (c, &range) {
+            (Constraint::DoubleRange { min, max }, NumericRange::NotSpecified) => {
+                range = NumericRange::FloatingPointRange {
+                    from_value: *min,
+                    to_value: *max,
+                    step: 0.0,
+                }
+            }
+            (Constraint::IntegerRange { min, max }, NumericRange::NotSpecified) => {
+                range = NumericRange::IntegerRange {
+                    from_value: *min,
+                    to_value: *max,
+                    step: 0,
+                }
+            }
+            _ => others.push(c.to_string()),
+        }
+    }
+    let read_only = decl.read_only || !live;
+    if read_only {
+        others.push(
+            "read at start-up only (params file or -p); restart the node to change it".into(),
+        );
+    }
+    ParameterDescriptor {
+        name: decl.name.clone(),
+        param_type: ParameterType::NotSet, // the store puts the value's type here
+        description: decl.description.clone(),
+        additional_constraints: others.join("; "),
+        read_only,
+        dynamic_typing: false,
+        range,
+    }
+}
+
+/// `use_sim_time`, which ros2-client declares on every node.
+fn use_sim_time_descriptor() -> ParameterDescriptor {
+    ParameterDescriptor {
+        name: "use_sim_time".into(),
+        param_type: ParameterType::Bool,
+        description: "true: this node's /rosout lines are stamped with the last /clock \
+                      (rotor_sim's simulation time) instead of wall time; the topics' \
+                      headers carry the simulation's time either way"
+            .into(),
+        additional_constraints: String::new(),
+        read_only: false,
+        dynamic_typing: false,
+        range: NumericRange::NotSpecified,
+    }
+}
+
 impl NodeHandle {
     /// Create the node with every declared parameter, the six parameter services, and
     /// /rosout. `live` names the parameters (or dotted prefixes ending in '.') that may
@@ -215,11 +283,14 @@ impl NodeHandle {
         let mut opts = NodeOptions::new()
             .enable_rosout(true)
             .start_parameter_services(true);
-        for p in setup.params.iter() {
-            opts = opts.declare_parameter(&p.decl.name, to_ros(&p.value));
-        }
-        let decls: Vec<ParamDecl> = setup.params.iter().map(|p| p.decl.clone()).collect();
         let live: Vec<String> = live.iter().map(|s| s.to_string()).collect();
+        for p in setup.params.iter() {
+            opts = opts
+                .declare_parameter(&p.decl.name, to_ros(&p.value))
+                .parameter_descriptor(descriptor(&p.decl, is_live(&live, &p.decl.name)));
+        }
+        opts = opts.parameter_descriptor(use_sim_time_descriptor());
+        let decls: Vec<ParamDecl> = setup.params.iter().map(|p| p.decl.clone()).collect();
         let (tx, rx): (Sender<ParamChange>, Receiver<ParamChange>) = channel();
         let tx = Mutex::new(tx);
         let validator_decls = decls.clone();
@@ -234,10 +305,7 @@ impl NodeHandle {
             if !running_v.load(std::sync::atomic::Ordering::SeqCst) {
                 return Ok(());
             }
-            if !live
-                .iter()
-                .any(|l| l == name || (l.ends_with('.') && name.starts_with(l.as_str())))
-            {
+            if !is_live(&live, name) {
                 return Err(format!(
                     "'{name}' is read at start-up only; restart the node to change it"
                 ));
@@ -327,8 +395,9 @@ impl NodeHandle {
             LogLevel::Debug => "DEBUG",
         };
         eprintln!("[{tag}] [{}]: {msg}", self.node.fully_qualified_name());
+        // Wall time, or the last /clock with use_sim_time (what rclcpp's logger does).
         self.node.rosout_raw(
-            ros2_client::builtin_interfaces::Time::now(),
+            ros2_client::builtin_interfaces::Time::from(self.node.time_now()),
             level,
             self.node.base_name(),
             msg,
@@ -383,6 +452,46 @@ pub fn subscription<T: DeserializeOwned + 'static>(
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn descriptor_carries_description_range_and_read_only() {
+        let d = ParamDecl::double("weights.u", 1e-9, "W_u, weight on the flap amplitudes")
+            .range(0.0, 1.0);
+        let live = descriptor(&d, true);
+        assert_eq!(live.description, "W_u, weight on the flap amplitudes");
+        assert!(!live.read_only);
+        assert!(matches!(
+            live.range,
+            NumericRange::FloatingPointRange { from_value, to_value, step }
+                if from_value == 0.0 && to_value == 1.0 && step == 0.0
+        ));
+        assert!(live.additional_constraints.is_empty());
+        let fixed = descriptor(&d, false);
+        assert!(fixed.read_only);
+        assert!(fixed.additional_constraints.contains("start-up only"));
+
+        let n = ParamDecl::integer("rotor.blades", 4, "n_b")
+            .int_range(2, 8)
+            .read_only();
+        let dn = descriptor(&n, true);
+        assert!(dn.read_only, "a read-only declaration stays read-only");
+        assert!(matches!(
+            dn.range,
+            NumericRange::IntegerRange {
+                from_value: 2,
+                to_value: 8,
+                step: 0
+            }
+        ));
+        let s = ParamDecl::string("aero.model", "quasisteady", "aerodynamics")
+            .one_of(&["quasisteady", "rfa"]);
+        let ds = descriptor(&s, false);
+        assert!(matches!(ds.range, NumericRange::NotSpecified));
+        assert!(ds
+            .additional_constraints
+            .starts_with("one of [\"quasisteady\", \"rfa\"]"));
+    }
+
     use super::*;
 
     #[test]
