@@ -375,4 +375,37 @@ pub mod std_types {
         /// Sim time.
         pub clock: Time,
     }
+
+    /// diagnostic_msgs/KeyValue.
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct KeyValue {
+        /// What the value is.
+        pub key: String,
+        /// The value, as text.
+        pub value: String,
+    }
+
+    /// diagnostic_msgs/DiagnosticStatus: one node's state.
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct DiagnosticStatus {
+        /// OK 0, WARN 1, ERROR 2, STALE 3.
+        pub level: u8,
+        /// What is reported on (`acf_controller: state`).
+        pub name: String,
+        /// The state in a few words.
+        pub message: String,
+        /// What it runs on.
+        pub hardware_id: String,
+        /// Figures of the state.
+        pub values: Vec<KeyValue>,
+    }
+
+    /// diagnostic_msgs/DiagnosticArray (topic /diagnostics).
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct DiagnosticArray {
+        /// Wall time of the report; frame empty.
+        pub header: Header,
+        /// One status per reporting part (one per acf node).
+        pub status: Vec<DiagnosticStatus>,
+    }
 }

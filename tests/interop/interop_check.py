@@ -696,6 +696,56 @@ def check_rosout(R: Results, logs: list):
             f"hub_analyzer said {ana[:3]}; nodes heard {sorted(by_node)}")
 
 
+def subscribe_diagnostics(node, keep: list):
+    """/diagnostics with the default QoS of a monitor (reliable, volatile, depth 10);
+    keeps (arrival time, message)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    return node.create_subscription(DiagnosticArray, "/diagnostics",
+                                    lambda m: keep.append((time.monotonic(), m)), 10)
+
+
+def level_of(st) -> int:
+    """DiagnosticStatus.level (a ROS byte: bytes of length 1 in rclpy) as an int."""
+    return st.level if isinstance(st.level, int) else st.level[0]
+
+
+def check_diagnostics(R: Results, reports: list):
+    """/diagnostics: one status per node, named '/<node>: state'; rotor_sim reports at
+    least once a second while it flies and ends with 'finished after N revolutions'
+    (level OK); the controller's phases and the analyser's 'analysing' come through."""
+    by_node: dict[str, list] = {}
+    for t, arr in reports:
+        for st in arr.status:
+            by_node.setdefault(st.name, []).append((t, st))
+    names = sorted(by_node)
+    want = {f"/{n}: state" for n in NODES}
+    R.check(f"/diagnostics: a status from each node ({names})", want <= set(names),
+            f"missing {sorted(want - set(names))}")
+    R.check("/diagnostics: every status says its hardware_id acf-rotor",
+            all(st.hardware_id == "acf-rotor" for v in by_node.values() for _, st in v),
+            f"{ {st.hardware_id for v in by_node.values() for _, st in v} }")
+    rs = by_node.get("/rotor_sim: state", [])
+    flying = [t for t, st in rs if st.message.startswith("flying")]
+    gaps = [b - a for a, b in zip(flying, flying[1:])]
+    R.check(f"/diagnostics: rotor_sim reports while flying at least once a second "
+            f"({len(flying)} reports, largest gap {max(gaps, default=float('nan')):.2f} s)",
+            len(flying) >= 10 and max(gaps, default=9.9) <= 1.5, f"gaps {sorted(gaps)[-3:]}")
+    last = rs[-1][1] if rs else None
+    R.check(f"/diagnostics: rotor_sim's last report is OK, 'finished after N revolutions' "
+            f"({last.message if last else None!r})",
+            last is not None and level_of(last) == 0 and last.message.startswith("finished after"),
+            f"level {level_of(last) if last else None}")
+    ctl = [st.message for _, st in by_node.get("/acf_controller: state", [])]
+    R.check("/diagnostics: acf_controller reports phase identify and control",
+            "phase identify" in ctl and "phase control" in ctl, f"messages {sorted(set(ctl))}")
+    ana = [st.message for _, st in by_node.get("/hub_analyzer: state", [])]
+    R.check("/diagnostics: hub_analyzer reports analysing", "analysing" in ana, f"messages {sorted(set(ana))}")
+    vals = {kv.key for _, st in rs for kv in st.values}
+    R.check(f"/diagnostics: rotor_sim's values name revolution and trim ({sorted(vals)})",
+            {"revolution", "trim_converged", "periodicity_residual"} <= vals, "")
+
+
 def subscribe_rosout(node, keep: list):
     from rcl_interfaces.msg import Log
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -724,6 +774,8 @@ def phase_acf_run(R: Results, open_peer, tmp: pathlib.Path, doc: dict, show: dic
         peer.subscribe_all()
         logs: list = []
         peer.subs.append(subscribe_rosout(node, logs))
+        reports: list = []
+        peer.subs.append(subscribe_diagnostics(node, reports))
     except BaseException:
         run.stop()
         raise
@@ -755,6 +807,7 @@ def phase_acf_run(R: Results, open_peer, tmp: pathlib.Path, doc: dict, show: dic
         check_messages(R, peer, doc)
         check_live_pacing(R, peer)
         check_rosout(R, logs)
+        check_diagnostics(R, reports)
     finally:
         run.stop()
         for s in peer.subs:

@@ -21,9 +21,9 @@ PY="$VENV/bin/python"
 CACHE_ROOT="${ACF_MSGS_PY_CACHE:-$HOME/.cache/acf-rotor/acf_msgs-py}"
 PACKAGES=('ros-jazzy-rclpy[fastrtps]' ros-jazzy-rmw-fastrtps-cpp ros-jazzy-std-msgs
           ros-jazzy-geometry-msgs ros-jazzy-rcl-interfaces ros-jazzy-rosgraph-msgs
-          catkin_pkg pyyaml)
+          ros-jazzy-diagnostic-msgs catkin_pkg pyyaml)
 # Everything the checks import; a venv that cannot import these is (re)installed.
-IMPORTS='import rclpy, rclpy.serialization, rcl_interfaces.srv, std_msgs.msg, geometry_msgs.msg, rosgraph_msgs.msg, rosidl_cli, rosidl_adapter, rosidl_generator_py, catkin_pkg, yaml, numpy'
+IMPORTS='import rclpy, rclpy.serialization, rcl_interfaces.srv, std_msgs.msg, geometry_msgs.msg, rosgraph_msgs.msg, diagnostic_msgs.msg, rosidl_cli, rosidl_adapter, rosidl_generator_py, catkin_pkg, yaml, numpy'
 STAMP="$VENV/.acf-rclpy-ok"
 
 say() { echo "setup_rclpy: $*" >&2; }

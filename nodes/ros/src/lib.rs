@@ -11,6 +11,7 @@
 #![allow(clippy::result_large_err)]
 
 pub mod dds_log;
+pub mod diagnostics;
 pub mod netns;
 pub mod node;
 pub mod poll;

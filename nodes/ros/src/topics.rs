@@ -122,6 +122,18 @@ pub const CLOCK: TopicSpec = TopicSpec {
     depth: 1,
 };
 
+/// Each node's state for diagnostic tools (rqt_robot_monitor, diagnostic_aggregator),
+/// diagnostic_msgs/DiagnosticArray. Absolute, as diagnostic_updater's; reliable and
+/// transient local with depth 1, so a monitor that joins late gets each node's last
+/// report. Not in [`ALL`]: the loop does not need it and the bag does not keep it.
+pub const DIAGNOSTICS: TopicSpec = TopicSpec {
+    name: "/diagnostics",
+    package: "diagnostic_msgs",
+    type_name: "DiagnosticArray",
+    reliable: true,
+    depth: 1,
+};
+
 /// Every topic the loop publishes (the recorder subscribes to all of them).
 pub const ALL: [TopicSpec; 9] = [
     REVOLUTION,

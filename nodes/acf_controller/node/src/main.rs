@@ -4,6 +4,7 @@
 
 use acf_controller::Controller;
 use acf_msgs::{ControllerStatus, FlapCommand, HubHarmonics};
+use acf_ros::diagnostics::{Diagnostics, Level};
 use acf_ros::ros2_client::log::LogLevel;
 use acf_ros::topics::{FLAP_COMMAND, HUB_HARMONICS, STATUS};
 use acf_ros::trust::{Trust, Verdict, TRUST_HUB_HARMONICS};
@@ -47,6 +48,7 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
     let pub_status = h.publisher::<ControllerStatus>(&setup.topic(&STATUS), &STATUS)?;
     // HubHarmonics from the loop's analyser only (crate acf_ros::trust).
     let mut trust = Trust::from_env(TRUST_HUB_HARMONICS, &t_in)?;
+    let mut diag = Diagnostics::new(&mut h, &format!("waiting for HubHarmonics on {t_in}"))?;
     h.spin()?;
     let mut c = Controller::new(params.clone()).map_err(|e| e.to_string())?;
     // The parameters as they stand: a live change is applied to them and converted by
@@ -54,6 +56,7 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
     let mut live = setup.params.clone();
     let mut said = Said::default();
     loop {
+        diag.tick();
         match sub.take() {
             Ok(Some((hh, info))) => {
                 if let Verdict::Foreign { first, line } = trust.judge(info.publisher_gid()) {
@@ -82,7 +85,11 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
                                 w.0, w.1, w.2, hh.revolution
                             ),
                         ),
-                        Err(e) => h.log(LogLevel::Error, &format!("weights refused: {e}")),
+                        Err(e) => {
+                            let line = format!("weights refused: {e}");
+                            h.log(LogLevel::Error, &line);
+                            diag.set(Level::Warn, &line, &[]);
+                        }
                     }
                 }
                 match c.on_harmonics(&hh) {
@@ -90,6 +97,8 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
                         if let Some(line) = said.phase_or_step(&status) {
                             h.log(LogLevel::Info, &line);
                         }
+                        let (level, message) = state_of(&status);
+                        diag.set(level, &message, &figures(&status));
                         // Status first: when rotor_sim sees the command, the status of
                         // the same revolution is already out.
                         pub_status
@@ -99,10 +108,12 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
                             .publish(cmd)
                             .map_err(|e| format!("cannot publish FlapCommand: {e:?}"))?;
                     }
-                    Err(e) => h.log(
-                        LogLevel::Warn,
-                        &format!("HubHarmonics({}) on {t_in} not used: {e}", hh.revolution),
-                    ),
+                    Err(e) => {
+                        let line =
+                            format!("HubHarmonics({}) on {t_in} not used: {e}", hh.revolution);
+                        h.log(LogLevel::Warn, &line);
+                        diag.set(Level::Warn, &line, &[]);
+                    }
                 }
             }
             Ok(None) => wake.wait(Duration::from_millis(50)),
@@ -112,6 +123,32 @@ fn serve(setup: &NodeSetup, params: acf_controller::ControllerParams) -> Result<
             ),
         }
     }
+}
+
+/// The /diagnostics level and message of a status: a saturated flap or a run out of
+/// steps is a warning (the optimum is not reached); every other phase is as it should be.
+fn state_of(st: &ControllerStatus) -> (Level, String) {
+    match st.phase.as_str() {
+        "saturated" => (
+            Level::Warn,
+            "saturated: holding the best u within the flap limits".into(),
+        ),
+        "hold" => (Level::Warn, "hold: out of control steps".into()),
+        p => (Level::Ok, format!("phase {p}")),
+    }
+}
+
+/// The /diagnostics figures of a status.
+fn figures(st: &ControllerStatus) -> [(&'static str, String); 6] {
+    let pct = 100.0 * st.sqrt_jz / st.baseline_sqrt_jz.max(f64::MIN_POSITIVE);
+    [
+        ("revolution", st.revolution.to_string()),
+        ("step", st.step.to_string()),
+        ("sqrt_jz", format!("{:.6e}", st.sqrt_jz)),
+        ("sqrt_jz_percent_of_baseline", format!("{pct:.2}")),
+        ("saturated", st.saturated.to_string()),
+        ("converged", st.converged.to_string()),
+    ]
 }
 
 /// What the controller last said on /rosout: a line goes out when its phase or step

@@ -2,6 +2,7 @@
 //! incomplete or inconsistent one is rejected loudly (/rosout error) and not answered.
 
 use acf_msgs::{HubHarmonics, RevolutionSamples};
+use acf_ros::diagnostics::{Diagnostics, Level};
 use acf_ros::ros2_client::log::LogLevel;
 use acf_ros::topics::{HUB_HARMONICS, REVOLUTION};
 use acf_ros::trust::{Trust, Verdict, TRUST_REVOLUTION};
@@ -44,9 +45,22 @@ fn serve(setup: &NodeSetup, params: &hub_analyzer::AnalyzerParams) -> Result<(),
     // it writes once rotor_sim, started after this node, has printed it), or the first
     // one heard.
     let mut trust = Trust::from_env(TRUST_REVOLUTION, &t_rev)?;
+    let mut diag = Diagnostics::new(&mut h, &format!("waiting for RevolutionSamples on {t_rev}"))?;
     h.spin()?;
     let mut last: Option<u64> = None;
+    let (mut analysed, mut rejected) = (0u64, 0u64);
+    let figures = |last: Option<u64>, analysed: u64, rejected: u64| {
+        [
+            (
+                "last_revolution",
+                last.map_or("none".into(), |l| l.to_string()),
+            ),
+            ("revolutions_analysed", analysed.to_string()),
+            ("revolutions_rejected", rejected.to_string()),
+        ]
+    };
     loop {
+        diag.tick();
         if !trust.ready()? {
             std::thread::sleep(Duration::from_millis(1));
             continue;
@@ -82,17 +96,21 @@ fn serve(setup: &NodeSetup, params: &hub_analyzer::AnalyzerParams) -> Result<(),
                             );
                         }
                         last = Some(s.revolution);
+                        analysed += 1;
                         publ.publish(hh).map_err(|e| {
                             format!("cannot publish HubHarmonics({}): {e:?}", s.revolution)
                         })?;
+                        diag.set(Level::Ok, "analysing", &figures(last, analysed, rejected));
                     }
-                    Err(e) => h.log(
-                        LogLevel::Error,
-                        &format!(
+                    Err(e) => {
+                        rejected += 1;
+                        let line = format!(
                             "rejected RevolutionSamples({}) on {t_rev}: {e}",
                             s.revolution
-                        ),
-                    ),
+                        );
+                        h.log(LogLevel::Error, &line);
+                        diag.set(Level::Warn, &line, &figures(last, analysed, rejected));
+                    }
                 }
             }
             Ok(None) => wake.wait(Duration::from_millis(50)),

@@ -5,6 +5,7 @@
 
 use acf_msgs::std_types::{Clock, TFMessage, WrenchStamped};
 use acf_msgs::{FlapCommand, RevolutionSamples, RotorState, TrimState};
+use acf_ros::diagnostics::{self, Diagnostics};
 use acf_ros::poll::Wakeup;
 use acf_ros::ros2_client::log::LogLevel;
 use acf_ros::ros2_client::{Publisher, Subscription};
@@ -66,6 +67,8 @@ struct DdsPort<'a> {
     live: LiveQueue<Live>,
     /// Wakes `receive` when a command arrives.
     wake: Wakeup,
+    /// /diagnostics.
+    diag: Diagnostics,
 }
 
 /// One item of the live view: a step (RotorState, WrenchStamped and /clock), or the
@@ -115,6 +118,29 @@ impl DdsPort<'_> {
 impl RotorPort for DdsPort<'_> {
     fn publish(&mut self, rev: &Revolution) -> Result<(), String> {
         let k = rev.result.revolution;
+        let r = &rev.result;
+        self.diag.set(
+            diagnostics::Level::Ok,
+            if self.run.lockstep {
+                "flying: lockstep with acf_controller"
+            } else {
+                "flying: open loop"
+            },
+            &[
+                ("revolution", k.to_string()),
+                (
+                    "sim_time_s",
+                    format!("{:.4}", rev.trim.header.stamp.as_secs()),
+                ),
+                ("trim_converged", rev.trim.converged.to_string()),
+                ("trim_iteration", rev.trim.iteration.to_string()),
+                (
+                    "periodicity_residual",
+                    format!("{:.3e}", r.periodicity_residual),
+                ),
+            ],
+        );
+        self.diag.tick();
         // The last revolution's view first, so that every stamp rises.
         self.flush_live();
         let _ = self.tf.publish(rev.tf.clone());
@@ -158,6 +184,7 @@ impl RotorPort for DdsPort<'_> {
             if now >= due {
                 return;
             }
+            self.diag.tick();
             if !self.send_due() {
                 let next = self.live.next_due().unwrap_or(due).min(due);
                 std::thread::sleep(next.saturating_duration_since(now));
@@ -185,6 +212,7 @@ impl RotorPort for DdsPort<'_> {
                     if start.elapsed().as_secs_f64() > timeout_s {
                         return Ok(None);
                     }
+                    self.diag.tick();
                     // Waiting is when the live view goes out.
                     if !self.send_due() {
                         let now = Instant::now();
@@ -203,6 +231,13 @@ impl RotorPort for DdsPort<'_> {
     }
 
     fn log(&mut self, level: Level, msg: &str) {
+        // A warning or error is the node's state until the next revolution.
+        match level {
+            Level::Info => {}
+            Level::Warn => self.diag.set(diagnostics::Level::Warn, msg, &[]),
+            Level::Error => self.diag.set(diagnostics::Level::Error, msg, &[]),
+        }
+        self.diag.tick();
         let level = match level {
             Level::Info => LogLevel::Info,
             Level::Warn => LogLevel::Warn,
@@ -260,7 +295,9 @@ fn serve(
         .map_err(f1)?;
     let wake = Wakeup::new(&mut cmd);
     let trust = Trust::from_env(TRUST_FLAP_COMMAND, &t_cmd).map_err(|e| (2u8, e))?;
+    let mut diag = Diagnostics::new(&mut h, "building the rotor").map_err(f1)?;
     h.spin().map_err(f1)?;
+    diag.send();
 
     // The rotor is built (modes, initial trim) while discovery runs.
     let mut task = RotorTask::new(cfg, scaling, run.clone()).map_err(f1)?;
@@ -300,12 +337,27 @@ fn serve(
         trust,
         live: LiveQueue::new(),
         wake,
+        diag,
     };
     let r = task.run(&mut port);
     port.flush_live();
     match &r {
-        Ok(_) => eprintln!("{}{}", acf_ros::trust::FINISHED_LINE, task.revolutions()),
-        Err(e) => h.log(LogLevel::Error, &e.to_string()),
+        Ok(_) => {
+            let n = task.revolutions();
+            port.diag.set(
+                diagnostics::Level::Ok,
+                &format!("finished after {n} revolutions"),
+                &[("revolutions", n.to_string())],
+            );
+            port.diag.send();
+            eprintln!("{}{}", acf_ros::trust::FINISHED_LINE, n);
+        }
+        Err(e) => {
+            port.diag
+                .set(diagnostics::Level::Error, &e.to_string(), &[]);
+            port.diag.send();
+            h.log(LogLevel::Error, &e.to_string());
+        }
     }
     linger();
     r.map(|_| ()).map_err(|e| (e.exit_code(), e.to_string()))
