@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/TrimState.msg"
   "msg/ControllerStatus.msg"
   "msg/RotorState.msg"
+  "msg/Telemetry.msg"
   DEPENDENCIES std_msgs
 )
 

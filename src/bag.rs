@@ -29,7 +29,7 @@ pub fn qos(spec: &TopicSpec) -> Qos {
         } else {
             Reliability::BestEffort
         },
-        durability: if spec.reliable {
+        durability: if spec.durable {
             Durability::TransientLocal
         } else {
             Durability::Volatile

@@ -35,8 +35,9 @@ use std::path::Path;
 
 /// A loop topic (DDS name pattern, "rt/" + the ROS name, any namespace) and the only
 /// enclave that may publish it.
-pub const WRITERS: [(&str, &str); 9] = [
+pub const WRITERS: [(&str, &str); 10] = [
     ("rt/*rotor/revolution", "/acf/rotor_sim"),
+    ("rt/*rotor/telemetry", "/acf/rotor_sim"),
     ("rt/*rotor/trim", "/acf/rotor_sim"),
     ("rt/*rotor/state", "/acf/rotor_sim"),
     ("rt/*rotor/hub_wrench", "/acf/rotor_sim"),

@@ -279,7 +279,53 @@ pub struct ControllerStatus {
 
 /// The .msg definitions of the package, by type name, as ROS 2 tools read them (the
 /// bag recorder writes them as MCAP schemas).
-pub const MSG_DEFINITIONS: [(&str, &str); 6] = [
+/// Decimated telemetry for plotting tools (topic rotor/telemetry). Per-blade arrays
+/// have one entry per blade.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Telemetry {
+    /// Sim time of the step, frame rotor_hub.
+    pub header: Header,
+    /// Revolution.
+    pub revolution: u64,
+    /// Azimuth step within the revolution.
+    pub step: u32,
+    /// psi of blade 0, rad.
+    pub azimuth: f64,
+    /// Tip out-of-plane deflection, up positive, m.
+    pub tip_flap: Vec<f64>,
+    /// Tip in-plane deflection, aft positive, m.
+    pub tip_lag: Vec<f64>,
+    /// Tip elastic twist, nose up, rad.
+    pub tip_twist: Vec<f64>,
+    /// Trailing-edge flap deflection delta, trailing edge down, rad.
+    pub flap_angle: Vec<f64>,
+    /// Blade root radial force, N.
+    pub root_fx: Vec<f64>,
+    /// Blade root in-plane shear, N.
+    pub root_fy: Vec<f64>,
+    /// Blade root vertical shear, N.
+    pub root_fz: Vec<f64>,
+    /// Root moment, blade x component (torsion), N m.
+    pub root_mx: Vec<f64>,
+    /// Root moment, blade y component (flap bending), N m.
+    pub root_my: Vec<f64>,
+    /// Root moment, blade z component (lag bending), N m.
+    pub root_mz: Vec<f64>,
+    /// Hub force x (aft), N.
+    pub hub_fx: f64,
+    /// Hub force y (starboard), N.
+    pub hub_fy: f64,
+    /// Hub force z (up), N.
+    pub hub_fz: f64,
+    /// Hub moment about x, N m.
+    pub hub_mx: f64,
+    /// Hub moment about y, N m.
+    pub hub_my: f64,
+    /// Hub moment about z, N m.
+    pub hub_mz: f64,
+}
+
+pub const MSG_DEFINITIONS: [(&str, &str); 7] = [
     (
         "RevolutionSamples",
         include_str!("../msg/RevolutionSamples.msg"),
@@ -292,6 +338,7 @@ pub const MSG_DEFINITIONS: [(&str, &str); 6] = [
         include_str!("../msg/ControllerStatus.msg"),
     ),
     ("RotorState", include_str!("../msg/RotorState.msg")),
+    ("Telemetry", include_str!("../msg/Telemetry.msg")),
 ];
 
 /// Standard ROS 2 message types the nodes publish, with the same field layout (CDR is

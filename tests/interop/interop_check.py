@@ -746,6 +746,49 @@ def check_diagnostics(R: Results, reports: list):
             {"revolution", "trim_converged", "periodicity_residual"} <= vals, "")
 
 
+def subscribe_telemetry(node, keep: list):
+    """rotor/telemetry with the default QoS of a plotting tool (reliable, volatile,
+    depth 10, as `ros2 topic echo` or PlotJuggler subscribe)."""
+    from acf_msgs.msg import Telemetry
+
+    return node.create_subscription(Telemetry, "/rotor/telemetry", keep.append, 10)
+
+
+def check_telemetry(R: Results, tel: list, state: list):
+    """rotor/telemetry reaches a default-QoS subscriber whole: every 30th step of every
+    revolution between the first and last it heard (no sample lost), one value per
+    blade, finite, and the blades' root vertical shears sum to the hub thrust (hub z is
+    the sum of root z shears in the hub frame). Negative check: the best-effort live
+    view (rotor/state) with the same default QoS is not delivered at all (a QoS
+    mismatch), which is why telemetry exists."""
+    R.check(f"rotor/telemetry heard with default QoS ({len(tel)} samples)", len(tel) >= 24, "")
+    if not tel:
+        return
+    by_rev: dict[int, list[int]] = {}
+    for m in tel:
+        by_rev.setdefault(m.revolution, []).append(m.step)
+    revs = sorted(by_rev)
+    inner = revs[1:-1]
+    want = list(range(0, 360, 30))
+    bad = [(k, by_rev[k]) for k in inner if by_rev[k] != want]
+    R.check(f"rotor/telemetry: revolutions {revs[0]}-{revs[-1]}, each inner one has steps "
+            f"0, 30, ..., 330 in order", bool(inner) and not bad and inner == list(range(inner[0], inner[-1] + 1)),
+            f"first bad {bad[:2]}; revolutions {revs[:5]}...")
+    nb = len(tel[0].flap_angle)
+    fields = ["tip_flap", "tip_lag", "tip_twist", "flap_angle", "root_fx", "root_fy", "root_fz",
+              "root_mx", "root_my", "root_mz"]
+    shape = all(len(getattr(m, f)) == nb for m in tel for f in fields)
+    fin = all(finite(list(getattr(m, f)) + [m.hub_fx, m.hub_fy, m.hub_fz, m.hub_mx, m.hub_my,
+                                             m.hub_mz, m.azimuth]) for m in tel for f in fields)
+    R.check(f"rotor/telemetry: {nb} blades in every per-blade array, all finite", nb == 4 and shape and fin,
+            f"blades {nb}, shapes ok {shape}, finite {fin}")
+    worst = max(abs(sum(m.root_fz) - m.hub_fz) / max(abs(m.hub_fz), 1.0) for m in tel)
+    R.check(f"rotor/telemetry: sum of root z shears = hub thrust (worst relative {worst:.1e})",
+            worst < 1e-6, "")
+    R.check(f"rotor/state (best effort) is not delivered to a default-QoS subscriber "
+            f"({len(state)} heard)", len(state) == 0, "a reliable subscriber matched a best-effort writer")
+
+
 def subscribe_rosout(node, keep: list):
     from rcl_interfaces.msg import Log
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -776,6 +819,12 @@ def phase_acf_run(R: Results, open_peer, tmp: pathlib.Path, doc: dict, show: dic
         peer.subs.append(subscribe_rosout(node, logs))
         reports: list = []
         peer.subs.append(subscribe_diagnostics(node, reports))
+        tel: list = []
+        peer.subs.append(subscribe_telemetry(node, tel))
+        from acf_msgs.msg import RotorState
+        state_default_qos: list = []
+        peer.subs.append(node.create_subscription(RotorState, "/rotor/state",
+                                                  state_default_qos.append, 10))
     except BaseException:
         run.stop()
         raise
@@ -808,6 +857,7 @@ def phase_acf_run(R: Results, open_peer, tmp: pathlib.Path, doc: dict, show: dic
         check_live_pacing(R, peer)
         check_rosout(R, logs)
         check_diagnostics(R, reports)
+        check_telemetry(R, tel, state_default_qos)
     finally:
         run.stop()
         for s in peer.subs:

@@ -17,8 +17,10 @@ pub struct TopicSpec {
     pub package: &'static str,
     /// Type name within the package.
     pub type_name: &'static str,
-    /// Reliable and transient-local (lockstep and latched state), else best effort.
+    /// Reliable (lockstep, latched state, telemetry), else best effort.
     pub reliable: bool,
+    /// Transient local (a late joiner gets the last `depth` samples), else volatile.
+    pub durable: bool,
     /// History depth.
     pub depth: u32,
 }
@@ -29,7 +31,11 @@ impl TopicSpec {
         if self.reliable {
             QosProfile::publisher_default()
                 .reliability_reliable(WhenFull::Block)
-                .durability(Durability::TransientLocal)
+                .durability(if self.durable {
+                    Durability::TransientLocal
+                } else {
+                    Durability::Volatile
+                })
                 .history(History::KeepLast {
                     depth: self.depth as usize,
                 })
@@ -55,6 +61,7 @@ pub const REVOLUTION: TopicSpec = TopicSpec {
     package: "acf_msgs",
     type_name: "RevolutionSamples",
     reliable: true,
+    durable: true,
     depth: 32,
 };
 /// Harmonics of each revolution, acf_msgs/HubHarmonics.
@@ -63,6 +70,7 @@ pub const HUB_HARMONICS: TopicSpec = TopicSpec {
     package: "acf_msgs",
     type_name: "HubHarmonics",
     reliable: true,
+    durable: true,
     depth: 32,
 };
 /// Trim after each revolution, acf_msgs/TrimState.
@@ -71,6 +79,7 @@ pub const TRIM: TopicSpec = TopicSpec {
     package: "acf_msgs",
     type_name: "TrimState",
     reliable: true,
+    durable: true,
     depth: 32,
 };
 /// Flap harmonics for the next revolution, acf_msgs/FlapCommand.
@@ -79,6 +88,7 @@ pub const FLAP_COMMAND: TopicSpec = TopicSpec {
     package: "acf_msgs",
     type_name: "FlapCommand",
     reliable: true,
+    durable: true,
     depth: 32,
 };
 /// Controller status per revolution, acf_msgs/ControllerStatus.
@@ -87,6 +97,7 @@ pub const STATUS: TopicSpec = TopicSpec {
     package: "acf_msgs",
     type_name: "ControllerStatus",
     reliable: true,
+    durable: true,
     depth: 32,
 };
 /// Live per-step state, acf_msgs/RotorState.
@@ -95,6 +106,7 @@ pub const STATE: TopicSpec = TopicSpec {
     package: "acf_msgs",
     type_name: "RotorState",
     reliable: false,
+    durable: false,
     depth: 1,
 };
 /// Live per-step hub loads, geometry_msgs/WrenchStamped.
@@ -103,6 +115,7 @@ pub const HUB_WRENCH: TopicSpec = TopicSpec {
     package: "geometry_msgs",
     type_name: "WrenchStamped",
     reliable: false,
+    durable: false,
     depth: 1,
 };
 /// The hub's trim attitude per revolution, tf2_msgs/TFMessage (world -> rotor_hub).
@@ -111,6 +124,7 @@ pub const TF: TopicSpec = TopicSpec {
     package: "tf2_msgs",
     type_name: "TFMessage",
     reliable: true,
+    durable: true,
     depth: 32,
 };
 /// Simulated time, rosgraph_msgs/Clock.
@@ -119,7 +133,22 @@ pub const CLOCK: TopicSpec = TopicSpec {
     package: "rosgraph_msgs",
     type_name: "Clock",
     reliable: false,
+    durable: false,
     depth: 1,
+};
+
+/// Decimated telemetry for plotting tools (PlotJuggler, Foxglove, rqt_plot),
+/// acf_msgs/Telemetry: reliable and volatile, so a subscriber with ROS's default QoS
+/// (reliable, volatile, keep last 10) gets every sample from when it joins and no
+/// stale ones. Not in [`ALL`]: `rotor/state` and `rotor/revolution` carry the same
+/// figures into the bag.
+pub const TELEMETRY: TopicSpec = TopicSpec {
+    name: "rotor/telemetry",
+    package: "acf_msgs",
+    type_name: "Telemetry",
+    reliable: true,
+    durable: false,
+    depth: 64,
 };
 
 /// Each node's state for diagnostic tools (rqt_robot_monitor, diagnostic_aggregator),
@@ -131,6 +160,7 @@ pub const DIAGNOSTICS: TopicSpec = TopicSpec {
     package: "diagnostic_msgs",
     type_name: "DiagnosticArray",
     reliable: true,
+    durable: true,
     depth: 1,
 };
 

@@ -4,16 +4,16 @@
 //! (`rotor_sim_node::task`), exactly as in `acf run --in-process`.
 
 use acf_msgs::std_types::{Clock, TFMessage, WrenchStamped};
-use acf_msgs::{FlapCommand, RevolutionSamples, RotorState, TrimState};
+use acf_msgs::{FlapCommand, RevolutionSamples, RotorState, Telemetry, TrimState};
 use acf_ros::diagnostics::{self, Diagnostics};
 use acf_ros::poll::Wakeup;
 use acf_ros::ros2_client::log::LogLevel;
 use acf_ros::ros2_client::{Publisher, Subscription};
-use acf_ros::topics::{CLOCK, FLAP_COMMAND, HUB_WRENCH, REVOLUTION, STATE, TF, TRIM};
+use acf_ros::topics::{CLOCK, FLAP_COMMAND, HUB_WRENCH, REVOLUTION, STATE, TELEMETRY, TF, TRIM};
 use acf_ros::trust::{Trust, Verdict, TRUST_FLAP_COMMAND};
 use acf_ros::{NodeHandle, NodeSetup};
 use rotor_sim_node::live::LiveQueue;
-use rotor_sim_node::messages::live_view;
+use rotor_sim_node::messages::{live_view, telemetry};
 use rotor_sim_node::params::{RunSettings, LOCKSTEP_TIMEOUT};
 use rotor_sim_node::task::{Level, Revolution, RotorPort, RotorTask};
 use std::f64::consts::PI;
@@ -60,6 +60,9 @@ struct DdsPort<'a> {
     wrench: Publisher<WrenchStamped>,
     clock: Publisher<Clock>,
     tf: Publisher<TFMessage>,
+    telemetry: Publisher<Telemetry>,
+    /// Blade length from its root to the tip, R (for the telemetry's tip deflections).
+    blade_length: f64,
     cmd: Subscription<FlapCommand>,
     /// The controller's participant: commands (and `hold`) from any other are ignored.
     trust: Trust,
@@ -75,6 +78,7 @@ struct DdsPort<'a> {
 /// /clock at a revolution's end.
 enum Live {
     Step(Box<(RotorState, WrenchStamped, Clock)>),
+    Telemetry(Box<Telemetry>),
     Clock(Clock),
 }
 
@@ -88,6 +92,9 @@ impl DdsPort<'_> {
                 let _ = self.state.publish(st);
                 let _ = self.wrench.publish(w);
                 let _ = self.clock.publish(c);
+            }
+            Live::Telemetry(t) => {
+                let _ = self.telemetry.publish(*t);
             }
             Live::Clock(c) => {
                 let _ = self.clock.publish(c);
@@ -169,6 +176,22 @@ impl RotorPort for DdsPort<'_> {
                 items.push((Live::Step(Box::new(view)), azimuth[j] / (2.0 * PI)));
             }
         }
+        if self.run.publish_telemetry {
+            let azimuth = &rev.samples.azimuth;
+            let d = self.run.telemetry_decimation.max(1);
+            let samples = telemetry(
+                &rev.result,
+                &rev.samples,
+                &self.scaling,
+                d,
+                self.blade_length,
+            );
+            for (j, t) in (0..azimuth.len()).step_by(d).zip(samples) {
+                items.push((Live::Telemetry(Box::new(t)), azimuth[j] / (2.0 * PI)));
+            }
+        }
+        // In time order (a step's view before its telemetry): the queue sends in order.
+        items.sort_by(|a, b| a.1.total_cmp(&b.1));
         items.push((Live::Clock(rev.clock), 1.0));
         let period = self
             .run
@@ -290,6 +313,9 @@ fn serve(
     let tf = h
         .publisher::<TFMessage>(&setup.topic(&TF), &TF)
         .map_err(f1)?;
+    let telemetry = h
+        .publisher::<Telemetry>(&setup.topic(&TELEMETRY), &TELEMETRY)
+        .map_err(f1)?;
     let mut cmd = h
         .subscription::<FlapCommand>(&t_cmd, &FLAP_COMMAND)
         .map_err(f1)?;
@@ -333,6 +359,8 @@ fn serve(
         wrench,
         clock,
         tf,
+        telemetry,
+        blade_length: 1.0 - task.rotor().blade().root(),
         cmd,
         trust,
         live: LiveQueue::new(),

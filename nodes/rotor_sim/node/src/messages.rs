@@ -145,6 +145,52 @@ pub fn live_view(
         .collect()
 }
 
+/// rotor/telemetry of one revolution, every `decimation` steps: tip deflections from
+/// the live view's angles times the blade length `length` (R; `Blade::angles` gives
+/// tip deflection over length for the elastic blade and the joint angles of the rigid
+/// one, whose tip then sits at (R - e) sin(beta), taken as (R - e) beta), the flap angle,
+/// and the root and hub loads of `samples` (already SI).
+pub fn telemetry(
+    r: &RevolutionResult,
+    samples: &RevolutionSamples,
+    sc: &Scaling,
+    decimation: usize,
+    length: f64,
+) -> Vec<acf_msgs::Telemetry> {
+    let nb = r.root.len();
+    let n = r.steps;
+    let tip = length * sc.radius_m;
+    (0..n)
+        .step_by(decimation.max(1))
+        .map(|j| {
+            let per = |v: &Vec<f64>| (0..nb).map(|b| v[b * n + j]).collect::<Vec<f64>>();
+            let angle = |i: usize| (0..nb).map(move |b| r.blade_angles[b][j][i]);
+            acf_msgs::Telemetry {
+                header: header(sc.time(r.t0 + samples.azimuth[j]), "rotor_hub"),
+                revolution: r.revolution,
+                step: j as u32,
+                azimuth: samples.azimuth[j],
+                tip_flap: angle(0).map(|a| a * tip).collect(),
+                tip_lag: angle(1).map(|a| a * tip).collect(),
+                tip_twist: angle(2).collect(),
+                flap_angle: per(&samples.flap_angle),
+                root_fx: per(&samples.root_fx),
+                root_fy: per(&samples.root_fy),
+                root_fz: per(&samples.root_fz),
+                root_mx: per(&samples.root_mx),
+                root_my: per(&samples.root_my),
+                root_mz: per(&samples.root_mz),
+                hub_fx: samples.hub_fx[j],
+                hub_fy: samples.hub_fy[j],
+                hub_fz: samples.hub_fz[j],
+                hub_mx: samples.hub_mx[j],
+                hub_my: samples.hub_my[j],
+                hub_mz: samples.hub_mz[j],
+            }
+        })
+        .collect()
+}
+
 /// The hub's trim attitude after a revolution as /tf: parent `world` (level, with the
 /// hub's axes at zero attitude: x aft, y starboard, z up), child `rotor_hub`, rotated
 /// by the attitude of the trim (alpha_R nose down, then phi_R).

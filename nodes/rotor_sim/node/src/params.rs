@@ -33,6 +33,10 @@ pub struct RunSettings {
     /// 360-step revolution, the share the bag keeps (`acf run
     /// --record-live-view-every`), at a tenth of the every-step view's DDS cost.
     pub state_decimation: usize,
+    /// Publish rotor/telemetry (reliable, volatile: for plotting tools with default QoS).
+    pub publish_telemetry: bool,
+    /// Publish telemetry every this many steps: 30 by default, 12 samples a revolution.
+    pub telemetry_decimation: usize,
     /// Pace revolutions at real time (hardware in the loop) instead of as fast as possible.
     pub realtime: bool,
     /// The controller's declared flap limits, enforced on every command.
@@ -49,6 +53,8 @@ impl Default for RunSettings {
             stop_on_hold: true,
             publish_state: true,
             state_decimation: 10,
+            publish_telemetry: true,
+            telemetry_decimation: 30,
             realtime: false,
             declared_limits: crate::lockstep::DeclaredLimits::default(),
         }
@@ -291,6 +297,8 @@ fn table() -> Table<Target> {
     t.map("lockstep.limit_points", |c| c.run.declared_limits.points, |c, v: usize| c.run.declared_limits.points = v, "azimuths where the declared limits are checked (acf run sets limits.constraint_points)").int_range(8, 7200);
     t.flag("live.publish_state", |c| &mut c.run.publish_state, "publish rotor/state, rotor/hub_wrench and /clock per step");
     t.map("live.decimation", |c| c.run.state_decimation as i64, |c, v: i64| c.run.state_decimation = v.max(1) as usize, "publish the live view every this many steps").int_range(1, 3600);
+    t.flag("live.telemetry", |c| &mut c.run.publish_telemetry, "publish rotor/telemetry (tip deflections, flap angle, root and hub loads; reliable, volatile: a plotting tool's default QoS gets every sample)");
+    t.map("live.telemetry_decimation", |c| c.run.telemetry_decimation as i64, |c, v: i64| c.run.telemetry_decimation = v.max(1) as usize, "publish rotor/telemetry every this many steps").int_range(1, 3600);
     t.flag("run.realtime", |c| &mut c.run.realtime, "pace revolutions at real time (free-running, for hardware in the loop)");
     t.double("scaling.radius_m", |c| &mut c.raw.radius_m, "rotor radius R, m (Bo105, Padfield 2007 Table 4.1)").range(0.1, 50.0);
     t.double("scaling.rotor_speed_rad_s", |c| &mut c.raw.rotor_speed_rad_s, "rotor speed Omega, rad/s (Bo105, Padfield 2007 Table 4.1)").range(1.0, 500.0);

@@ -66,3 +66,46 @@ fn tf_quaternion_is_the_trim_attitude() {
     assert_eq!(tf.transforms[0].header.frame_id, "world");
     assert_eq!(tf.transforms[0].child_frame_id, "rotor_hub");
 }
+
+/// rotor/telemetry agrees with the revolution it samples: every 30th step, the tip
+/// deflection of the rigid blade (R - e) beta R, the flap angle and the root and hub
+/// loads of RevolutionSamples at that step, and it sums the blades' root vertical shears
+/// to about the hub's thrust (the in-plane terms rotate into the hub frame; thrust does
+/// not: hub z is the sum of the root z shears).
+#[test]
+fn telemetry_samples_the_revolution() {
+    let (rotor, r) = trimmed(0.15);
+    let sc = rotor_sim::scaling::Scaling {
+        radius_m: 4.91,
+        omega_rad_s: 44.4,
+        mass_per_length_kg_m: 5.567,
+        air_density_kg_m3: 1.225,
+        speed_of_sound_m_s: 340.3,
+    };
+    let s = rotor_sim_node::messages::revolution_samples(&r, &sc, -1.0);
+    let e = rotor.blade().root();
+    let t = rotor_sim_node::messages::telemetry(&r, &s, &sc, 30, 1.0 - e);
+    let n = r.steps;
+    let nb = r.root.len();
+    assert_eq!(t.len(), n.div_ceil(30));
+    for (i, m) in t.iter().enumerate() {
+        let j = 30 * i;
+        assert_eq!(m.step as usize, j);
+        assert_eq!(m.azimuth, s.azimuth[j]);
+        assert_eq!(m.tip_flap.len(), nb);
+        for b in 0..nb {
+            let beta = r.blade_angles[b][j][0];
+            assert!((m.tip_flap[b] - (1.0 - e) * beta * 4.91).abs() < 1e-12);
+            assert_eq!(m.flap_angle[b], s.flap_angle[b * n + j]);
+            assert_eq!(m.root_fz[b], s.root_fz[b * n + j]);
+            assert_eq!(m.root_my[b], s.root_my[b * n + j]);
+        }
+        assert_eq!(m.hub_fz, s.hub_fz[j]);
+        let sum_fz: f64 = m.root_fz.iter().sum();
+        assert!(
+            (sum_fz - m.hub_fz).abs() < 1e-6 * m.hub_fz.abs(),
+            "root shears {sum_fz} vs hub thrust {}",
+            m.hub_fz
+        );
+    }
+}
