@@ -5,6 +5,7 @@
 
 pub mod aero;
 pub mod bag;
+pub mod bag_record;
 pub mod case;
 pub mod dds;
 pub mod fault;

@@ -35,9 +35,16 @@ pub enum BagCmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Record the loop's topics into a new bag until they go quiet.
+    /// Record topics into a new bag until they go quiet: the loop's topics and /rosout,
+    /// the TOPICs named, or with -a every topic of a type acf reads.
     Record {
         dir: PathBuf,
+        /// Only these topics (absolute names, in any namespace: /rig2/rotor/revolution).
+        #[arg(conflicts_with = "all")]
+        topics: Vec<String>,
+        /// Every topic on the graph of a type acf reads, as it appears.
+        #[arg(short = 'a', long)]
+        all: bool,
         /// Stop this many seconds after the last message.
         #[arg(long, default_value_t = 3.0)]
         idle: f64,
@@ -83,11 +90,22 @@ pub fn run(cmd: BagCmd) -> ExitCode {
         },
         BagCmd::Record {
             dir,
+            topics,
+            all,
             idle,
             max,
             host_network,
         } => match private_network("acf bag record", host_network) {
-            Ok(()) => record(&dir, idle, max),
+            Ok(()) => {
+                let sel = if all {
+                    acf::bag_record::Selection::All
+                } else if topics.is_empty() {
+                    acf::bag_record::Selection::Loop
+                } else {
+                    acf::bag_record::Selection::Named(topics)
+                };
+                record(&dir, &sel, idle, max)
+            }
             Err(code) => code,
         },
         BagCmd::Repair { bag, out } => repair(&bag, out),
@@ -173,8 +191,16 @@ fn info(bag: &Path) -> ExitCode {
 /// Republish the bag; the count of messages played.
 fn play(bag: &Path, rate: f64, topics: &[String], wait_subscribers: usize) -> ExitCode {
     match acf::play::play(bag, rate, topics, wait_subscribers) {
-        Ok(n) => {
-            println!("acf bag play: {n} messages from {}", bag.display());
+        Ok(r) => {
+            let n: u64 = r.topics.iter().map(|t| t.1).sum();
+            println!(
+                "acf bag play: {n} messages on {} topics from {}",
+                r.topics.len(),
+                bag.display()
+            );
+            for (t, k) in &r.topics {
+                println!("  {t:<28} {k}");
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {
@@ -204,9 +230,15 @@ fn private_network(cmd: &str, host_network: bool) -> Result<(), ExitCode> {
 
 /// Record until the topics go quiet (or SIGINT/SIGTERM); the count of messages
 /// recorded. The bag is finished (footer, metadata.yaml) either way.
-fn record(dir: &Path, idle: f64, max: f64) -> ExitCode {
+fn record(dir: &Path, sel: &acf::bag_record::Selection, idle: f64, max: f64) -> ExitCode {
+    if let acf::bag_record::Selection::Named(v) = sel {
+        if let Some(bad) = v.iter().find(|t| !t.starts_with('/')) {
+            eprintln!("acf bag record: topic {bad:?} is not an absolute name (/rotor/revolution)");
+            return ExitCode::from(2);
+        }
+    }
     acf::interrupt::catch();
-    match acf::play::record(dir, idle, max) {
+    match acf::bag_record::record(dir, sel, idle, max) {
         Ok(n) if acf::interrupt::received().is_some() => {
             println!(
                 "acf bag record: interrupted; {n} messages into {}, finished",

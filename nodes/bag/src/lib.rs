@@ -667,6 +667,30 @@ pub fn read_messages(dir: &Path) -> Result<Vec<BagMessage>, BagError> {
     Ok(out)
 }
 
+/// Reads a bag directory like [`read_messages`], with its topics: name, type (the
+/// channel's schema name) and offered QoS (the channel's `offered_qos_profiles`,
+/// rclcpp's default where missing), in the order they first appear.
+pub fn read_bag(dir: &Path) -> Result<(Vec<TopicInfo>, Vec<BagMessage>), BagError> {
+    let mut topics: Vec<TopicInfo> = Vec::new();
+    let mut out = Vec::new();
+    for f in mcap_files(dir)? {
+        let buf = fs::read(&f)?;
+        stream_file(&f, &buf, &mut |m| {
+            if !topics.iter().any(|t| t.name == m.channel.topic) {
+                let qos = m
+                    .channel
+                    .metadata
+                    .get("offered_qos_profiles")
+                    .and_then(|q| Qos::from_yaml(q))
+                    .unwrap_or_default();
+                topics.push(TopicInfo::new(&m.channel.topic, &type_name(m), qos));
+            }
+            out.push((m.channel.topic.clone(), m.log_time, m.data.to_vec()))
+        })?;
+    }
+    Ok((topics, out))
+}
+
 /// Reads the messages of one MCAP file like [`read_messages`].
 pub fn read_mcap_file(path: &Path) -> Result<Vec<BagMessage>, BagError> {
     let buf = fs::read(path)?;

@@ -8,6 +8,29 @@
 use ros2_client::qos::{Durability, History, WhenFull};
 use ros2_client::QosProfile;
 
+/// A keep-last QoS profile: reliable (transient local if `durable`, else volatile) or
+/// best effort (always volatile), `depth` samples.
+pub fn qos_profile(reliable: bool, durable: bool, depth: u32) -> QosProfile {
+    let history = History::KeepLast {
+        depth: depth as usize,
+    };
+    if reliable {
+        QosProfile::publisher_default()
+            .reliability_reliable(WhenFull::Block)
+            .durability(if durable {
+                Durability::TransientLocal
+            } else {
+                Durability::Volatile
+            })
+            .history(history)
+    } else {
+        QosProfile::publisher_default()
+            .reliability_best_effort()
+            .durability(Durability::Volatile)
+            .history(history)
+    }
+}
+
 /// One topic of the contract.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TopicSpec {
@@ -28,25 +51,7 @@ pub struct TopicSpec {
 impl TopicSpec {
     /// The QoS profile of the topic.
     pub fn qos(&self) -> QosProfile {
-        if self.reliable {
-            QosProfile::publisher_default()
-                .reliability_reliable(WhenFull::Block)
-                .durability(if self.durable {
-                    Durability::TransientLocal
-                } else {
-                    Durability::Volatile
-                })
-                .history(History::KeepLast {
-                    depth: self.depth as usize,
-                })
-        } else {
-            QosProfile::publisher_default()
-                .reliability_best_effort()
-                .durability(Durability::Volatile)
-                .history(History::KeepLast {
-                    depth: self.depth as usize,
-                })
-        }
+        qos_profile(self.reliable, self.durable, self.depth)
     }
 
     /// "pkg/msg/Type".
