@@ -602,6 +602,17 @@ pub fn run_dds(
         .canonicalize()
         .unwrap_or(case.params_file.clone());
     let declared = crate::case::declared_limit_args(case);
+    // The same nodes, arguments and order as a ROS 2 launch file, beside the bag.
+    let launch = dir.join(crate::launch::FILE);
+    if let Err(e) = std::fs::write(
+        &launch,
+        crate::launch::launch_xml(&params, overrides, &declared),
+    ) {
+        if let Some(w) = recorder.stop() {
+            let _ = w.finish();
+        }
+        return Err(format!("{}: {e}", launch.display()));
+    }
     let mut children = match start_nodes(dir, &params, overrides, &declared, &recorder) {
         Ok(c) => c,
         Err(e) => {
@@ -694,20 +705,8 @@ fn start_nodes(
         let log = std::fs::File::create(&log_path).map_err(|e| format!("{node}.log: {e}"))?;
         let log2 = log.try_clone().map_err(|e| format!("{node}.log: {e}"))?;
         let mut cmd = Command::new(exe);
-        cmd.arg("--ros-args").arg("--params-file").arg(params);
-        // Its keys and permissions when DDS Security is on (acf run --secure).
-        cmd.arg("--enclave").arg(format!("/acf/{node}"));
-        if node == "rotor_sim" {
-            // Before the user's -p, which may still override them.
-            for (k, v) in declared {
-                cmd.arg("-p").arg(format!("{k}:={v}"));
-            }
-        }
-        for (n, k, v) in overrides {
-            if n == node {
-                cmd.arg("-p").arg(format!("{k}:={v}"));
-            }
-        }
+        let args = crate::launch::node_args(node, params, overrides, declared);
+        cmd.args(args.ros_args());
         match node {
             "hub_analyzer" => cmd.env(
                 TRUST_REVOLUTION,

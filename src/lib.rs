@@ -12,6 +12,7 @@ pub mod fault;
 pub mod inprocess;
 pub mod interrupt;
 pub mod keystore;
+pub mod launch;
 pub mod modes;
 pub mod paper;
 pub mod play;
