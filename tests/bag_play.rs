@@ -94,9 +94,11 @@ fn same_reliable(src: &Path, rec: &Path, out: &str) {
 
 /// The main job's bag played as fast as possible (`--rate 0`) into `acf bag record -a`:
 /// all nine topics go out, /tf among them (which play used to skip), and the recorder
-/// gets every message of every reliable topic, byte for byte (158 HubHarmonics of 158,
-/// where it used to lose 60: play now keeps a reliable writer's unacknowledged
-/// messages within its history depth). Best effort at --rate 0 loses samples by design.
+/// gets every message of every reliable topic, byte for byte (158 HubHarmonics of 158;
+/// issue 21 saw 60 lost at f28088c, with the recorder of `acf run` and typed play).
+/// Measured on this commit with and without play's acknowledgment waits, and with the
+/// recorder's readers at depth 32 or 1000: nothing lost in any, so this guards the
+/// result rather than one mechanism. Best effort at --rate 0 loses samples by design.
 #[test]
 fn play_replays_every_topic_and_reliable_ones_whole_at_rate_0() {
     let d = out_dir("rate0");
