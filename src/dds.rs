@@ -1,5 +1,5 @@
 //! `acf run` over ROS 2: the three nodes as child processes and a recorder in this
-//! process, all inside the private network namespace (DESIGN.md section 7). The
+//! process, all inside the private network namespace (README, "Network namespace"). The
 //! recorder writes every topic to the bag and keeps the messages the summary needs,
 //! so the summary is built exactly as in `--in-process`.
 

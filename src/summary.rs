@@ -1,4 +1,4 @@
-//! summary.json (DESIGN.md section 6 keys, none renamed) and the printed table.
+//! summary.json (the keys README "What a run prints and writes" lists, none renamed) and the printed table.
 
 use crate::case::{resolved_json, Case};
 use crate::record::MessageRecord;

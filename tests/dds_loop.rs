@@ -1,5 +1,5 @@
-//! The loop over real DDS (child processes in a private network namespace, DESIGN.md
-//! section 7): the same result as in one process, bit for bit; a bag the ordinary
+//! The loop over real DDS (child processes in a private network namespace, README
+//! "Network namespace"): the same result as in one process, bit for bit; a bag the ordinary
 //! readers open; a missing controller stops the run and keeps the bag; commands and
 //! harmonics from a foreign node are ignored without changing the result; bad
 //! parameters stop a node with key and line.

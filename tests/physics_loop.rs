@@ -12,7 +12,7 @@ use rotor_sim::scaling::Scaling;
 use rotor_sim_node::messages::revolution_samples;
 use std::path::Path;
 
-/// DESIGN.md section 4: the summed Nb/rev fixed-frame hub loads equal those rebuilt
+/// The summed Nb/rev fixed-frame hub loads equal those rebuilt
 /// from one blade's (Nb-1), Nb and (Nb+1)/rev rotating-frame root loads (Johnson,
 /// "Helicopter Theory", 1980, section 12.1), here on the trimmed mu = 0.30 response
 /// with 3/rev and 5/rev flap motion, for every blade.

@@ -1,7 +1,7 @@
 //! A sweep unit over ROS 2: rotor_sim and hub_analyzer as child processes in the
 //! unit's namespace /sweep/<unit>, and this process in place of the controller,
 //! answering every HubHarmonics(k) with the open-loop FlapCommand of revolution k + 1
-//! (DESIGN.md section 3, lockstep). Everything received and sent goes to the bag.
+//! (docs/architecture.md, "The lockstep, per revolution k"). Everything received and sent goes to the bag.
 
 use super::bag::{unit_topic, SweepBag};
 use super::rig::{Observation, Rig};

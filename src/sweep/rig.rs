@@ -14,7 +14,7 @@ pub struct Observation {
     pub trim: TrimState,
 }
 
-/// Where a unit flies: revolution by revolution, in the lockstep of DESIGN.md section 3.
+/// Where a unit flies: revolution by revolution, in the lockstep of docs/architecture.md ("The lockstep, per revolution k").
 pub trait Rig {
     /// Revolution 0, flown with no flap.
     fn first(&mut self) -> Result<Observation, String>;

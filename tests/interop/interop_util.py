@@ -63,7 +63,7 @@ class Results:
 
 
 def require_private_netns() -> None:
-    """DESIGN.md section 7: DDS only inside a private namespace with loopback only."""
+    """README, "Network namespace": DDS only inside a private namespace with loopback only."""
     if os.environ.get("ACF_PRIVATE_NETNS") != "1":
         sys.exit("refusing to open DDS sockets: run inside the private network namespace "
                  "(tests/interop/run.sh wraps this; ACF_PRIVATE_NETNS=1 is not set)")

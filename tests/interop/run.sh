@@ -6,7 +6,7 @@
 #      rclpy_controller.py) and negative_check.py (the checks fail when a node is missing,
 #      a topic type is wrong or a parameter is not served) and secure_check.py (acf run
 #      --secure against rclpy peers with and without certificates), each in its own private
-#      network namespace (DESIGN.md 7).
+#      network namespace (README, "Network namespace").
 # Needs target/release/{acf,rotor_sim,hub_analyzer,acf_controller} (cargo build --release
 # --workspace). Exits non-zero on any failure; the last line is `N passed, M failed`.
 set -uo pipefail

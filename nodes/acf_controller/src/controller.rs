@@ -16,7 +16,7 @@
 //!
 //! The answer to HubHarmonics(k) is always FlapCommand{for_revolution: k + 1}: the
 //! revolution the command flies. Unsettled revolutions leave everything unchanged but
-//! are still answered (DESIGN.md section 3, lockstep).
+//! are still answered (docs/architecture.md, "The lockstep, per revolution k").
 
 use crate::optimal::optimal_step;
 use crate::params::DU_CONVERGED;

@@ -4,7 +4,7 @@
 //!
 //! One [`Controller`] is a deterministic state machine fed one HubHarmonics per
 //! revolution; it answers each with exactly one FlapCommand for the next revolution
-//! (the lockstep protocol of DESIGN.md section 3) and a ControllerStatus.
+//! (the lockstep protocol of README "Topics") and a ControllerStatus.
 //!
 //! Vectors: z = the Nb/rev cos/sin of the six hub loads, nondimensional
 //! ([`vibration`]); u = [u_c(n_1), u_s(n_1), u_c(n_2), u_s(n_2), ...], the flap

@@ -1,4 +1,4 @@
-//! The private network namespace of DESIGN.md section 7: only loopback, with the
+//! The private network namespace of README "Network namespace": only loopback, with the
 //! multicast route DDS discovery needs, so that no packet leaves the machine.
 //! `unshare -rn` makes a user and network namespace (root on these machines; also
 //! unprivileged where user namespaces are enabled).

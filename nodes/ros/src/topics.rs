@@ -1,4 +1,4 @@
-//! The topic contract (DESIGN.md section 3): relative names, types and QoS. Names are
+//! The topic contract (README, "Topics"; docs/architecture.md, "The lockstep, per revolution k"): relative names, types and QoS. Names are
 //! relative so `-r __ns:=/rig2` moves a whole rotor.
 //!
 //! QoS: the lockstep topics are reliable, transient-local, keep-last 32 (RustDDS drops

@@ -1,4 +1,4 @@
-//! SI scaling of the nondimensional results (DESIGN.md section 3): the physics runs
+//! SI scaling of the nondimensional results (README, "Topics"; docs/architecture.md, "The lockstep, per revolution k"): the physics runs
 //! on Omega, m and R; messages carry SI.
 
 /// The scaling block of the params file.

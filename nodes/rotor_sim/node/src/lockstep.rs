@@ -1,4 +1,4 @@
-//! The lockstep protocol's checks on a FlapCommand (DESIGN.md section 3), shared by
+//! The lockstep protocol's checks on a FlapCommand (README, "Topics"; docs/architecture.md, "The lockstep, per revolution k"), shared by
 //! the in-process loop and the ROS 2 node so both accept exactly the same commands.
 
 use acf_msgs::FlapCommand;

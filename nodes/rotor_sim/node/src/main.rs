@@ -1,5 +1,5 @@
 //! rotor_sim node: the rotor model over ROS 2. Parameters in, revolutions out, one
-//! FlapCommand in before each revolution (DESIGN.md section 3). Thin: every number
+//! FlapCommand in before each revolution (README, "Topics"; docs/architecture.md, "The lockstep, per revolution k"). Thin: every number
 //! comes from the rotor_sim library, and the loop is the rotor task's
 //! (`rotor_sim_node::task`), exactly as in `acf run --in-process`.
 

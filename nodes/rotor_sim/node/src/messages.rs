@@ -1,4 +1,4 @@
-//! Results as acf_msgs messages (SI, DESIGN.md section 3), built the same way in one
+//! Results as acf_msgs messages (SI, README "Topics"), built the same way in one
 //! process and in the ROS 2 node so both give identical numbers.
 
 use acf_msgs::{Header, RevolutionSamples, Time, TrimState};
@@ -86,7 +86,7 @@ pub fn trim_state(r: &RevolutionResult, sc: &Scaling) -> TrimState {
     }
 }
 
-/// The live view of a revolution (DESIGN.md section 3: per step a RotorState and a
+/// The live view of a revolution (README "Topics": per step a RotorState and a
 /// WrenchStamped, plus /clock), every `decimation` steps.
 pub fn live_view(
     r: &RevolutionResult,

@@ -2,7 +2,7 @@
 //! type, default (the model's own defaults: Table 1 of the paper unless said), range,
 //! description and source, and where its value goes in the model's configuration.
 //! `declarations()` and `from_resolved()` both follow from it. Nested keys of the params
-//! file map to these dotted names (DESIGN.md section 5).
+//! file map to these dotted names (docs/architecture.md, "Where parameters come from").
 
 use acf_common::{ParamDecl, ParamError, ParamValue, Resolved, Table};
 use rotor_sim::config::{

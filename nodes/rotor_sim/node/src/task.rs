@@ -1,5 +1,5 @@
 //! The rotor task: the rotor model flown revolution by revolution under the lockstep
-//! protocol (DESIGN.md section 3), the one loop behind the rotor_sim node, the
+//! protocol (README, "Topics"; docs/architecture.md, "The lockstep, per revolution k"), the one loop behind the rotor_sim node, the
 //! in-process run (`acf run --in-process`) and the sweep's units.
 //!
 //! Input: a FlapCommand per revolution (or the open-loop schedule of the parameters);

@@ -1,4 +1,4 @@
-//! The rotor task's lockstep rules (DESIGN.md section 3) on a scripted port: the one
+//! The rotor task's lockstep rules (README, "Topics"; docs/architecture.md, "The lockstep, per revolution k") on a scripted port: the one
 //! loop the rotor_sim node, `acf run --in-process` and the sweep share.
 
 use acf_msgs::FlapCommand;

@@ -28,8 +28,8 @@ use nalgebra::{DMatrix, SymmetricEigen};
 /// Most Ritz functions per family (the paper's 9 exact cantilever modes).
 pub const RITZ_FUNCTIONS: usize = 9;
 
-/// Spanwise properties as parallel arrays over r / R (DESIGN.md parameter
-/// `blade.sections.*`), interpolated linearly and held constant outside the table.
+/// Spanwise properties as parallel arrays over r / R (parameter
+/// `blade.sections.*`, `acf params show`), interpolated linearly and held constant outside the table.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SectionTable {
     /// Radial stations r / R, increasing.
