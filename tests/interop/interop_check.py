@@ -246,7 +246,7 @@ class Peer:
             stamps = self.arrival[rel]
 
             def cb(msg, keep=keep, stamps=stamps, live=not reliable):
-                if live and len(keep) >= 50:  # per-step live view: keep the first few only
+                if live and len(keep) >= 200:  # per-step live view: the first few revolutions
                     return
                 keep.append(msg)
                 stamps.append(time.monotonic())
@@ -664,14 +664,18 @@ def check_live_pacing(R: Results, peer: Peer):
     for s, t in zip(rst, arr):
         by_rev.setdefault(s.revolution, []).append((stamp_s(s.header.stamp), t))
     ratios = []
-    for k, pts in sorted(by_rev.items()):
+    # The first revolution heard is left out: the peer matched somewhere in it, and what
+    # the writer had already sent of it arrives as discovery completes, not paced.
+    for k, pts in sorted(by_rev.items())[1:]:
         if len(pts) >= 10:
             sim = max(p[0] for p in pts) - min(p[0] for p in pts)
             wall = max(p[1] for p in pts) - min(p[1] for p in pts)
             if sim > 0:
                 ratios.append((k, len(pts), wall / sim))
-    R.check("RotorState paced in real time: a revolution's steps arrive over >= 0.5 of "
-            "their sim-time span", bool(ratios) and all(r >= 0.5 for _, _, r in ratios),
+    lo = min((r for _, _, r in ratios), default=float("nan"))
+    R.check(f"RotorState paced in real time: a revolution's steps arrive over >= 0.5 of "
+            f"their sim-time span (smallest {lo:.2f} of {len(ratios)} revolutions)",
+            bool(ratios) and all(r >= 0.5 for _, _, r in ratios),
             f"(revolution, steps, wall/sim) {[(k, n, round(r, 3)) for k, n, r in ratios]}")
     clocks = [stamp_s(c.clock) for c in peer.msgs["/clock"]]
     steps = sorted(b - a for a, b in zip(clocks, clocks[1:]))

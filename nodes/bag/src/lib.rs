@@ -677,13 +677,7 @@ pub fn read_bag(dir: &Path) -> Result<(Vec<TopicInfo>, Vec<BagMessage>), BagErro
         let buf = fs::read(&f)?;
         stream_file(&f, &buf, &mut |m| {
             if !topics.iter().any(|t| t.name == m.channel.topic) {
-                let qos = m
-                    .channel
-                    .metadata
-                    .get("offered_qos_profiles")
-                    .and_then(|q| Qos::from_yaml(q))
-                    .unwrap_or_default();
-                topics.push(TopicInfo::new(&m.channel.topic, &type_name(m), qos));
+                topics.push(topic_info(m));
             }
             out.push((m.channel.topic.clone(), m.log_time, m.data.to_vec()))
         })?;
@@ -745,6 +739,18 @@ fn type_name(m: &mcap::Message) -> String {
         .unwrap_or_default()
 }
 
+/// The topic of a message's channel: name, type and offered QoS (rclcpp's default
+/// where the channel names none).
+fn topic_info(m: &mcap::Message) -> TopicInfo {
+    let qos = m
+        .channel
+        .metadata
+        .get("offered_qos_profiles")
+        .and_then(|q| Qos::from_yaml(q))
+        .unwrap_or_default();
+    TopicInfo::new(&m.channel.topic, &type_name(m), qos)
+}
+
 /// What [`repair`] did.
 #[derive(Clone, Debug)]
 pub struct Repaired {
@@ -777,15 +783,8 @@ pub fn repair(src: &Path, dst: &Path) -> Result<Repaired, BagError> {
             if first_error.is_some() {
                 return;
             }
-            let ty = type_name(m);
-            let qos = m
-                .channel
-                .metadata
-                .get("offered_qos_profiles")
-                .and_then(|q| Qos::from_yaml(q))
-                .unwrap_or_default();
             let r = w
-                .add_topic(&TopicInfo::new(&m.channel.topic, &ty, qos))
+                .add_topic(&topic_info(m))
                 .and_then(|()| w.write_cdr(&m.channel.topic, m.log_time, &m.data));
             match r {
                 Ok(()) => out.messages += 1,

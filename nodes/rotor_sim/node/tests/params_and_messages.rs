@@ -40,18 +40,23 @@ fn trimmed(mu: f64) -> (Rotor, RevolutionResult) {
     (rotor, r)
 }
 
-/// /tf carries the trim attitude: its quaternion turns the hub's z axis (the shaft)
-/// into the direction the attitude matrix gives, forward-tilted for propulsive trim.
-#[test]
-fn tf_quaternion_is_the_trim_attitude() {
-    let (_, r) = trimmed(0.30);
-    let sc = rotor_sim::scaling::Scaling {
+/// A Bo105-sized SI scaling (R 4.91 m, Omega 44.4 rad/s, sea-level air).
+fn bo105() -> rotor_sim::scaling::Scaling {
+    rotor_sim::scaling::Scaling {
         radius_m: 4.91,
         omega_rad_s: 44.4,
         mass_per_length_kg_m: 5.567,
         air_density_kg_m3: 1.225,
         speed_of_sound_m_s: 340.3,
-    };
+    }
+}
+
+/// /tf carries the trim attitude: its quaternion turns the hub's z axis (the shaft)
+/// into the direction the attitude matrix gives, forward-tilted for propulsive trim.
+#[test]
+fn tf_quaternion_is_the_trim_attitude() {
+    let (_, r) = trimmed(0.30);
+    let sc = bo105();
     let tf = rotor_sim_node::messages::trim_tf(&r, &sc);
     let q = &tf.transforms[0].transform.rotation;
     let uq =
@@ -75,13 +80,7 @@ fn tf_quaternion_is_the_trim_attitude() {
 #[test]
 fn telemetry_samples_the_revolution() {
     let (rotor, r) = trimmed(0.15);
-    let sc = rotor_sim::scaling::Scaling {
-        radius_m: 4.91,
-        omega_rad_s: 44.4,
-        mass_per_length_kg_m: 5.567,
-        air_density_kg_m3: 1.225,
-        speed_of_sound_m_s: 340.3,
-    };
+    let sc = bo105();
     let s = rotor_sim_node::messages::revolution_samples(&r, &sc, -1.0);
     let e = rotor.blade().root();
     let t = rotor_sim_node::messages::telemetry(&r, &s, &sc, 30, 1.0 - e);
