@@ -61,6 +61,10 @@ pub struct Thinning {
     pending: BTreeMap<u64, (u64, Vec<u8>)>,
     /// Phase and step of the last ControllerStatus.
     last_status: Option<(String, u32)>,
+    /// Statuses that came before their revolution's samples (over DDS a 125 KB
+    /// RevolutionSamples can arrive after the small ControllerStatus of the same
+    /// revolution): revolution -> whether it is kept.
+    decided_early: BTreeMap<u64, bool>,
     /// RevolutionSamples written.
     pub kept: u64,
     /// RevolutionSamples left out.
@@ -86,6 +90,7 @@ impl Thinning {
             steps_per_rev: steps_per_rev.max(1) as u64,
             pending: BTreeMap::new(),
             last_status: None,
+            decided_early: BTreeMap::new(),
             kept: 0,
             dropped: 0,
         }
@@ -99,6 +104,7 @@ impl Thinning {
             steps_per_rev: 1,
             pending: BTreeMap::new(),
             last_status: None,
+            decided_early: BTreeMap::new(),
             kept: 0,
             dropped: 0,
         }
@@ -108,9 +114,14 @@ impl Thinning {
     /// one to write now if its number is a multiple of `every`; otherwise it waits for
     /// its status.
     pub fn offer(&mut self, k: u64, t: u64, cdr: Vec<u8>) -> Option<(u64, Vec<u8>)> {
-        if k % self.settings.every.max(1) == 0 {
+        let early = self.decided_early.remove(&k);
+        if k % self.settings.every.max(1) == 0 || early == Some(true) {
             self.kept += 1;
             return Some((t, cdr));
+        }
+        if early == Some(false) {
+            self.dropped += 1;
+            return None;
         }
         self.pending.insert(k, (t, cdr));
         while self.pending.len() > MAX_PENDING {
@@ -134,6 +145,13 @@ impl Thinning {
                 .as_ref()
                 .is_none_or(|(phase, step)| *phase != s.phase || *step != s.step);
         self.last_status = Some((s.phase.clone(), s.step));
+        if !self.pending.contains_key(&k) && k % self.settings.every.max(1) != 0 {
+            // Its samples have not come yet: decide them when they do.
+            self.decided_early.insert(k, marks);
+            while self.decided_early.len() > MAX_PENDING {
+                self.decided_early.pop_first();
+            }
+        }
         let decided: Vec<u64> = self.pending.range(..=k).map(|(j, _)| *j).collect();
         let mut out = Vec::new();
         for j in decided {
@@ -252,6 +270,39 @@ mod tests {
         assert_eq!(written, vec![0, 5, 6, 10, 14, 20, 23, 26]);
         assert_eq!(th.kept, 8);
         assert_eq!(th.dropped, 27 - 8);
+    }
+
+    /// Over DDS a revolution's ControllerStatus can come before its RevolutionSamples
+    /// (seen in CI under DDS Security: 20 of 22 kept): the same revolutions are kept
+    /// whichever of the two comes first.
+    #[test]
+    fn a_status_before_its_samples_keeps_the_same_revolutions() {
+        let phases = |k: u64| match k {
+            0..=4 => ("wait_settle", 0),
+            5 => ("baseline", 0),
+            6..=13 => ("identify", 0),
+            14..=22 => ("control", 1),
+            _ => ("converged", 2),
+        };
+        let mut th = thinning(10);
+        let mut written = Vec::new();
+        for k in 0..26u64 {
+            let (p, s) = phases(k);
+            // Every odd revolution's status first.
+            if k % 2 == 1 {
+                written.extend(th.on_status(&status(k, p, s)).into_iter().map(|(t, _)| t));
+            }
+            if let Some((t, _)) = th.offer(k, k, vec![k as u8]) {
+                written.push(t);
+            }
+            if k % 2 == 0 {
+                written.extend(th.on_status(&status(k, p, s)).into_iter().map(|(t, _)| t));
+            }
+        }
+        written.sort();
+        assert_eq!(written, vec![0, 5, 6, 10, 14, 20, 23]);
+        assert_eq!(th.kept, 7);
+        assert_eq!(th.dropped, 26 - 7);
     }
 
     #[test]
