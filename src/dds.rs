@@ -641,8 +641,17 @@ pub fn run_dds(
         }
     };
     let interrupted = crate::interrupt::received().is_some();
-    if !interrupted {
-        wait_final_revolution(&recorder);
+    if interrupted {
+        // rotor_sim first, so no revolution starts after the signal; the one it last
+        // flew has its HubHarmonics and status in flight from the analyser and the
+        // controller, which serve until stopped: a moment for them to reach the bag.
+        if let Some((_, c)) = children.iter_mut().find(|(n, _)| n == "rotor_sim") {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+        wait_final_revolution(&recorder, Duration::from_secs(1));
+    } else {
+        wait_final_revolution(&recorder, Duration::from_secs(5));
     }
     kill_all(&mut children);
     let (mut record, written) = finish_recording(recorder)?;
@@ -891,12 +900,12 @@ fn kill_all(children: &mut [(String, Child)]) {
     }
 }
 
-/// Wait (5 s at most) until the recorder holds a complete final revolution: its
+/// Wait (`at_most`) until the recorder holds a complete final revolution: its
 /// samples, harmonics, controller status and trim state.
-fn wait_final_revolution(recorder: &Recorder) {
+fn wait_final_revolution(recorder: &Recorder, at_most: Duration) {
     // The last status and samples are in flight when rotor_sim finishes.
     let t0 = Instant::now();
-    while t0.elapsed() < Duration::from_secs(5) {
+    while t0.elapsed() < at_most {
         let done = recorder.shared.lock().map(|s| {
             let r = &s.record;
             let last = Some(r.revolutions);
