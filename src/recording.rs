@@ -239,17 +239,21 @@ mod tests {
         )
     }
 
-    #[test]
-    fn keeps_every_nth_the_baseline_phase_changes_and_the_last() {
-        let mut th = thinning(10);
-        let mut written = Vec::new();
-        let phases = |k: u64| match k {
+    /// The controller's phase and step after revolution k in these tests.
+    fn phases(k: u64) -> (&'static str, u32) {
+        match k {
             0..=4 => ("wait_settle", 0),
             5 => ("baseline", 0),
             6..=13 => ("identify", 0),
             14..=22 => ("control", 1),
             _ => ("converged", 2),
-        };
+        }
+    }
+
+    #[test]
+    fn keeps_every_nth_the_baseline_phase_changes_and_the_last() {
+        let mut th = thinning(10);
+        let mut written = Vec::new();
         for k in 0..26u64 {
             if let Some((t, _)) = th.offer(k, k, vec![k as u8]) {
                 written.push(t);
@@ -277,13 +281,6 @@ mod tests {
     /// whichever of the two comes first.
     #[test]
     fn a_status_before_its_samples_keeps_the_same_revolutions() {
-        let phases = |k: u64| match k {
-            0..=4 => ("wait_settle", 0),
-            5 => ("baseline", 0),
-            6..=13 => ("identify", 0),
-            14..=22 => ("control", 1),
-            _ => ("converged", 2),
-        };
         let mut th = thinning(10);
         let mut written = Vec::new();
         for k in 0..26u64 {
