@@ -34,15 +34,19 @@ pub enum Selection {
 /// large message does not lose the small ones behind it (keep-last drops the oldest).
 const READER_DEPTH: u32 = 1000;
 
+/// The topic of the contract `name` is, in any namespace for a relative one
+/// (`/rig2/rotor/revolution`); absolute ones (`/clock`, `/tf`) only as they are.
+fn contract_topic(name: &str) -> Option<&'static TopicSpec> {
+    ALL.iter().chain([&TELEMETRY, &DIAGNOSTICS]).find(|s| {
+        name == absolute(s) || (!s.name.starts_with('/') && name.ends_with(&format!("/{}", s.name)))
+    })
+}
+
 /// The QoS acf records a topic with: the contract's for a topic of the loop in any
 /// namespace (reliability and durability must match the writer), /rosout's, else
 /// reliable and volatile (what rclcpp offers by default).
 fn recorded_qos(name: &str) -> Qos {
-    let contract = ALL
-        .iter()
-        .chain([&TELEMETRY, &DIAGNOSTICS])
-        .find(|s| name == absolute(s) || name.ends_with(&format!("/{}", s.name)));
-    match contract {
+    match contract_topic(name) {
         Some(s) => crate::bag::qos(s),
         None if name == ROSOUT => Qos {
             reliability: Reliability::Reliable,
@@ -196,13 +200,7 @@ fn known_type(name: &str) -> Option<String> {
     if name == ROSOUT {
         return Some("rcl_interfaces/msg/Log".into());
     }
-    ALL.iter()
-        .chain([&TELEMETRY, &DIAGNOSTICS])
-        .find(|s| {
-            name == absolute(s)
-                || (!s.name.starts_with('/') && name.ends_with(&format!("/{}", s.name)))
-        })
-        .map(|s| s.full_type())
+    contract_topic(name).map(|s| s.full_type())
 }
 
 /// How long `record` waits silently before it says nothing has come.

@@ -51,6 +51,18 @@ fn in_netns(line: &str) -> std::process::Output {
         .unwrap()
 }
 
+/// `in_netns`, which must succeed; its stdout and stderr.
+fn in_netns_ok(line: &str) -> String {
+    let o = in_netns(line);
+    let out = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.status.success(), "{out}");
+    out
+}
+
 /// Topic -> its messages' CDR, in order.
 fn by_topic(bag: &Path) -> (Vec<TopicInfo>, BTreeMap<String, Vec<Vec<u8>>>) {
     let (topics, msgs) = read_bag(bag).unwrap();
@@ -104,17 +116,11 @@ fn play_replays_every_topic_and_reliable_ones_whole_at_rate_0() {
     let d = out_dir("rate0");
     let bag = main_job_bag(&d.join("run"));
     let rec = d.join("rec");
-    let o = in_netns(&format!(
+    let out = in_netns_ok(&format!(
         "'{ACF}' bag record '{}' -a --idle 3 --max 120 & R=$!; '{ACF}' bag play '{}' --rate 0; P=$?; wait $R; exit $((P + $?))",
         rec.display(),
         bag.display()
     ));
-    let out = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(o.status.success(), "{out}");
     assert!(out.contains("on 9 topics") && out.contains("/tf"), "{out}");
     same_reliable(&bag, &rec, &out);
 }
@@ -150,7 +156,7 @@ fn a_sweep_bag_plays_on_its_namespaced_topics() {
     }
     w.finish().unwrap();
     let (all, one) = (d.join("rec_all"), d.join("rec_one"));
-    let o = in_netns(&format!(
+    let out = in_netns_ok(&format!(
         "'{ACF}' bag record '{}' -a --idle 3 --max 120 & A=$!; \
          '{ACF}' bag record '{}' /sweep/u1/rotor/trim --idle 3 --max 120 & B=$!; \
          '{ACF}' bag play '{}' --rate 0 --wait-subscribers 2; P=$?; wait $A; a=$?; wait $B; exit $((P + a + $?))",
@@ -158,12 +164,6 @@ fn a_sweep_bag_plays_on_its_namespaced_topics() {
         one.display(),
         sweep.display()
     ));
-    let out = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    assert!(o.status.success(), "{out}");
     same_reliable(&sweep, &all, &out);
     let (_, b) = by_topic(&one);
     assert_eq!(
