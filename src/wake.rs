@@ -74,6 +74,17 @@ pub struct Trimmed {
     pub revolutions: usize,
     /// Trim, periodicity and (free wake) eq. 6 all converged.
     pub converged: bool,
+    /// Per revolution, from the first.
+    pub history: Vec<RevolutionRecord>,
+}
+
+/// What one revolution of the trim did.
+pub struct RevolutionRecord {
+    /// Trim residual (largest), periodicity, eq. 6 residual, geometry residual (first
+    /// turn) and the same over the disk only (R; 0: geometry held).
+    pub residuals: [f64; 5],
+    /// Nb/rev hub loads of the revolution (as `nbrev_hub_loads`).
+    pub hub_loads_nbrev: [f64; 6],
 }
 
 /// Trim `cfg` to convergence within `max_revs`, with a progress line per revolution.
@@ -83,6 +94,7 @@ pub fn trim(
     label: &str,
     quiet: bool,
 ) -> Result<Trimmed, String> {
+    let blades = cfg.rotor.blades;
     let mut rotor = Rotor::new(cfg)?;
     let bar = if quiet {
         ProgressBar::hidden()
@@ -98,9 +110,20 @@ pub fn trim(
         b
     };
     let mut revolutions = 0;
+    let mut history = Vec::new();
     let (last, converged) = rotor
         .run_to_convergence(PERIODIC_TOL, max_revs, &mut |r| {
             revolutions += 1;
+            history.push(RevolutionRecord {
+                residuals: [
+                    r.trim_residuals.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+                    r.periodicity_residual,
+                    r.wake_residual,
+                    r.wake_geometry_residual,
+                    r.wake_geometry_residual_over_disk,
+                ],
+                hub_loads_nbrev: nbrev_hub_loads(r, blades),
+            });
             bar.set_position(revolutions as u64);
             let wake = if r.wake_residual >= 0.0 {
                 format!(
@@ -128,6 +151,7 @@ pub fn trim(
         last,
         revolutions,
         converged,
+        history,
     })
 }
 
@@ -439,6 +463,16 @@ fn wake_json(
         "geometry_updates": wake.geometry_updates(),
         "geometry_residual": wake.geometry_residual(),
         "geometry_residual_by_birth_azimuth": by_birth_json(wake),
+        "geometry_residual_over_disk": wake.geometry_residual_over_disk(),
+        "history": fw.history.iter().enumerate().map(|(k, r)| {
+            let h = r.residuals;
+            json!({
+                "revolution": k, "trim_residual": h[0], "periodicity": h[1],
+                "wake_residual": h[2], "wake_geometry_residual": h[3],
+                "wake_geometry_residual_over_disk": h[4],
+                "hub_loads_nbrev": loads_json(&r.hub_loads_nbrev),
+            })
+        }).collect::<Vec<_>>(),
         "eq6_residual": fw.last.wake_residual,
         "ct": a.ct,
         "inflow": {
@@ -497,10 +531,11 @@ fn wake_table(name: &str, fw: &Trimmed, wake: &FreeWake, a: &Analysis, path: &Pa
         ..
     } = *a;
     let mut text = format!(
-        "free wake of {name} (mu = {mu:.3}): {} revolutions, {} geometry sweeps (last moved the first turn {:.1e} R), eq. 6 residual {:.1e}{}\n",
+        "free wake of {name} (mu = {mu:.3}): {} revolutions, {} geometry sweeps (last moved the first turn {:.1e} R, {:.1e} R over the disk), eq. 6 residual {:.1e}{}\n",
         fw.revolutions,
         wake.geometry_updates(),
         wake.geometry_residual(),
+        wake.geometry_residual_over_disk(),
         fw.last.wake_residual,
         if fw.converged { "" } else { "  NOT CONVERGED" }
     );

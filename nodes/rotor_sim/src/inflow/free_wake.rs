@@ -262,6 +262,8 @@ pub struct FreeWake {
     updates: usize,
     /// RMS movement of the first turn's nodes in the last geometry update, R.
     geometry_residual: f64,
+    /// The same for the first turn's nodes over the disk, R.
+    geometry_residual_over_disk: f64,
     /// The same, by the azimuth at which the nodes were trailed, R.
     residual_by_birth: [f64; BIRTH_SECTORS],
     /// The geometry met `geometry_tol` since the circulation last moved.
@@ -274,6 +276,16 @@ pub struct FreeWake {
     sweeps_left: usize,
 }
 
+/// RMS movements of the tip-vortex nodes in one geometry update, R.
+struct Movement {
+    /// First turn of age: the geometry residual.
+    first_turn: f64,
+    /// First turn of age, the nodes over the disk.
+    over_disk: f64,
+    /// Every free node.
+    all: f64,
+}
+
 /// What one boundary update did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct WakeUpdate {
@@ -282,6 +294,9 @@ pub struct WakeUpdate {
     /// Geometry residual: RMS movement of the tip-vortex nodes of the first turn of
     /// age in this update, R (0: no update).
     pub geometry_residual: f64,
+    /// The same for the first turn's nodes that lie over the disk (within R of the
+    /// shaft in the hub plane, where the blades meet them), R (0: no update).
+    pub geometry_residual_over_disk: f64,
     /// RMS movement of every free tip-vortex node in this update, R (0: no update).
     pub geometry_residual_all: f64,
     /// The geometry was updated.
@@ -378,6 +393,7 @@ impl FreeWake {
             frozen: false,
             updates: 0,
             geometry_residual: f64::INFINITY,
+            geometry_residual_over_disk: f64::INFINITY,
             residual_by_birth: [f64::INFINITY; BIRTH_SECTORS],
             geometry_settled: false,
             circulation_residual: f64::INFINITY,
@@ -435,6 +451,13 @@ impl FreeWake {
     /// RMS node movement of the last geometry update.
     pub fn geometry_residual(&self) -> f64 {
         self.geometry_residual
+    }
+
+    /// RMS movement in the last geometry update of the first turn's nodes that lie
+    /// over the disk (within R of the shaft in the hub plane), R: the part of the
+    /// geometry the blades meet, without the lateral roll-up past the disk's edge.
+    pub fn geometry_residual_over_disk(&self) -> f64 {
+        self.geometry_residual_over_disk
     }
 
     /// RMS movement in the last geometry update of the first turn's nodes, by the
@@ -785,6 +808,8 @@ impl FreeWake {
         // roll up into tangles that move from update to update without settling,
         // with either scheme, while the first turn and the inflow at the blades
         // settle. A cap of sweeps holds an unsettled geometry so the run can go on.
+        // The movement over the disk alone is reported beside it: at mu = 0.15 the
+        // first turn's wandering is almost all past the disk's edge.
         if rms(&self.peak_geom, &|k| self.peak(k / self.n, k % self.n).0) > self.s.regeometry_tol {
             self.sweeps_left = self.s.max_geometry_updates;
             self.geometry_settled = false;
@@ -797,15 +822,17 @@ impl FreeWake {
                     Scheme::Relaxation => self.relax_geometry(),
                     Scheme::TimeMarching => self.march_geometry(),
                 }
-                let (first, all) = self.movement(&old);
+                let m = self.movement(&old);
                 self.residual_by_birth = self.movement_by_birth(&old);
-                if !(first.is_finite() && all.is_finite()) {
+                if !(m.first_turn.is_finite() && m.all.is_finite()) {
                     return Err("free wake geometry diverged (non-finite node)".into());
                 }
-                out.geometry_residual = first;
-                out.geometry_residual_all = all;
-                self.geometry_residual = first;
-                self.geometry_settled = first < self.s.geometry_tol;
+                out.geometry_residual = m.first_turn;
+                out.geometry_residual_over_disk = m.over_disk;
+                out.geometry_residual_all = m.all;
+                self.geometry_residual = m.first_turn;
+                self.geometry_residual_over_disk = m.over_disk;
+                self.geometry_settled = m.first_turn < self.s.geometry_tol;
             }
             self.peak_geom = (0..self.nb * self.n)
                 .map(|k| self.peak(k / self.n, k % self.n).0)
@@ -949,9 +976,10 @@ impl FreeWake {
     }
 
     /// RMS movement of the tip-vortex nodes from `old`: of the first turn of age
-    /// (j < steps per revolution) and of every free node, R.
-    fn movement(&self, old: &[Vector3<f64>]) -> (f64, f64) {
-        let (mut first, mut nf, mut all) = (0.0, 0usize, 0.0);
+    /// (j < steps per revolution) over the disk (now within R of the shaft in the hub
+    /// plane), of the whole first turn, and of every free node, R.
+    fn movement(&self, old: &[Vector3<f64>]) -> Movement {
+        let (mut disk, mut nd, mut first, mut nf, mut all) = (0.0, 0usize, 0.0, 0usize, 0.0);
         for b in 0..self.nb {
             for i in 0..self.n {
                 for j in 0..=self.na {
@@ -961,14 +989,20 @@ impl FreeWake {
                     if j < self.n {
                         first += d;
                         nf += 1;
+                        let p = self.tip[k];
+                        if p.x * p.x + p.y * p.y <= 1.0 {
+                            disk += d;
+                            nd += 1;
+                        }
                     }
                 }
             }
         }
-        (
-            (first / nf.max(1) as f64).sqrt(),
-            (all / self.tip.len() as f64).sqrt(),
-        )
+        Movement {
+            over_disk: (disk / nd.max(1) as f64).sqrt(),
+            first_turn: (first / nf.max(1) as f64).sqrt(),
+            all: (all / self.tip.len() as f64).sqrt(),
+        }
     }
 
     /// RMS movement of the first turn's nodes from `old` by trailing-azimuth sector, R.
@@ -1548,6 +1582,45 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(front < 1e-3, "front: {show}");
         assert!(lateral > 10.0 * front, "lateral edges settled: {show}");
+    }
+
+    /// Where the mu = 0.15 wake keeps moving: time-marched with a fixed circulation, the
+    /// first turn's nodes over the disk (within R of the shaft), which the blades meet,
+    /// settle to about 1e-4 R per revolution, while the first turn as a whole, whose
+    /// lateral roll-up lies past the disk's edge, keeps moving about 100 times more
+    /// (measured over revolutions 30-40: at most 1.2e-4 R against at least 1.1e-2 R).
+    #[test]
+    fn low_mu_wake_over_the_disk_settles_when_marched() {
+        let s = WakeSettings {
+            steps: 36,
+            turns: 2.0,
+            far_turns: 2.0,
+            scheme: Scheme::TimeMarching,
+            max_geometry_updates: 1000,
+            geometry_tol: 1e-12,
+            ..Default::default()
+        };
+        let mut w = FreeWake::new(s, 4, 0.0).unwrap();
+        let radii: Vec<f64> = (0..30).map(|k| 0.05 + 0.95 * k as f64 / 29.0).collect();
+        let smp = samples(4, 36, &radii, |r| 0.036 * r * (1.0 - r).max(0.0).sqrt());
+        let free = Vector3::new(0.15, 0.0, -0.008);
+        let (mut disk, mut first) = (Vec::new(), Vec::new());
+        for _ in 0..40 {
+            let u = w.update(&smp, free, 0.04, 1.0).unwrap();
+            disk.push(u.geometry_residual_over_disk);
+            first.push(u.geometry_residual);
+        }
+        // The last ten revolutions: the largest over the disk, the smallest overall.
+        let disk_max = disk[30..].iter().cloned().fold(0.0, f64::max);
+        let first_min = first[30..].iter().cloned().fold(f64::INFINITY, f64::min);
+        eprintln!("over the disk <= {disk_max:.2e} R, first turn >= {first_min:.2e} R");
+        assert!(disk_max < 2e-4, "over the disk: {:?}", &disk[30..]);
+        assert!(
+            first_min > 30.0 * disk_max,
+            "first turn: {:?}",
+            &first[30..]
+        );
+        assert_eq!(w.geometry_residual_over_disk(), disk[39]);
     }
 
     #[test]

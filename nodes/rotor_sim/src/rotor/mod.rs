@@ -333,6 +333,7 @@ impl Rotor {
             inflow: self.inflow.state,
             wake_residual: -1.0,
             wake_geometry_residual: -1.0,
+            wake_geometry_residual_over_disk: -1.0,
             ..Default::default()
         }
     }
@@ -447,6 +448,7 @@ impl Rotor {
         if let Some(upd) = upd {
             res.wake_residual = upd.circulation_residual;
             res.wake_geometry_residual = upd.geometry_residual;
+            res.wake_geometry_residual_over_disk = upd.geometry_residual_over_disk;
         }
         Ok(())
     }

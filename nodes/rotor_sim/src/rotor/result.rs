@@ -115,6 +115,9 @@ pub struct RevolutionResult {
     /// RMS movement of the tip-vortex nodes in the geometry update at the end of this
     /// revolution, R (0: no update; negative without a free wake).
     pub wake_geometry_residual: f64,
+    /// The same for the first turn's nodes over the disk (within R of the shaft in the
+    /// hub plane), R (0: no update; negative without a free wake).
+    pub wake_geometry_residual_over_disk: f64,
 }
 
 /// What the coupled harmonic balance trim (`Rotor::trim_harmonic_balance`, paper
