@@ -159,6 +159,13 @@ pub struct WakeSettings {
     /// Azimuth over which the blades pass from the inflow field before an update to
     /// the new one, rad (the time-domain model; 0: at once).
     pub blend: f64,
+    /// Geometry updates at the end of each series (of `max_geometry_updates`) whose
+    /// influence coefficients are averaged (0: none, the last geometry's). With time
+    /// marching, the inflow is then the phase average over those revolutions of the
+    /// marched wake's, for any circulation (it is linear in the circulation): where
+    /// the wake does not settle to one periodic geometry (the lateral roll-up at low
+    /// advance ratio), the inflow the blades fly is its mean, not one instant of it.
+    pub average_updates: usize,
 }
 
 impl Default for WakeSettings {
@@ -190,6 +197,7 @@ impl Default for WakeSettings {
             far_turns: FAR_TURNS_DEFAULT,
             far_stride: 3,
             blend: 30f64.to_radians(),
+            average_updates: 0,
         }
     }
 }
@@ -274,6 +282,10 @@ pub struct FreeWake {
     started: bool,
     /// Relaxation sweeps left in the current series.
     sweeps_left: usize,
+    /// Sums of the influence coefficients (tip, near wake, far, bound) of the
+    /// geometries averaged so far in this series (`average_updates`), and their count.
+    ic_sum: [Vec<f64>; 4],
+    ic_count: usize,
 }
 
 /// RMS movements of the tip-vortex nodes in one geometry update, R.
@@ -399,6 +411,8 @@ impl FreeWake {
             circulation_residual: f64::INFINITY,
             started: false,
             sweeps_left: s.max_geometry_updates,
+            ic_sum: Default::default(),
+            ic_count: 0,
             s,
         })
     }
@@ -813,6 +827,7 @@ impl FreeWake {
         if rms(&self.peak_geom, &|k| self.peak(k / self.n, k % self.n).0) > self.s.regeometry_tol {
             self.sweeps_left = self.s.max_geometry_updates;
             self.geometry_settled = false;
+            self.ic_count = 0;
         }
         if !self.frozen && (!self.started || (self.sweeps_left > 0 && !self.geometry_settled)) {
             if self.started {
@@ -838,6 +853,9 @@ impl FreeWake {
                 .map(|k| self.peak(k / self.n, k % self.n).0)
                 .collect();
             self.influence_coefficients();
+            if self.started && self.sweeps_left < self.s.average_updates {
+                self.average_influence_coefficients();
+            }
             out.geometry_updated = true;
             self.updates += 1;
         }
@@ -1127,6 +1145,31 @@ impl FreeWake {
                         .copy_from_slice(&blk.far[local * cf..(local + 1) * cf]);
                     self.ic_bound[row * cb..(row + 1) * cb]
                         .copy_from_slice(&blk.bound[local * cb..(local + 1) * cb]);
+                }
+            }
+        }
+    }
+
+    /// Adds the current geometry's influence coefficients to the series' sums and puts
+    /// their mean in their place (`average_updates`).
+    fn average_influence_coefficients(&mut self) {
+        let blocks = [
+            &mut self.ic_tip,
+            &mut self.ic_nw,
+            &mut self.ic_far,
+            &mut self.ic_bound,
+        ];
+        let first = self.ic_count == 0;
+        self.ic_count += 1;
+        let inv = 1.0 / self.ic_count as f64;
+        for (ic, sum) in blocks.into_iter().zip(self.ic_sum.iter_mut()) {
+            if first {
+                sum.clear();
+                sum.extend_from_slice(ic);
+            } else {
+                for (s, c) in sum.iter_mut().zip(ic.iter_mut()) {
+                    *s += *c;
+                    *c = *s * inv;
                 }
             }
         }
@@ -1621,6 +1664,70 @@ mod tests {
             &first[30..]
         );
         assert_eq!(w.geometry_residual_over_disk(), disk[39]);
+    }
+
+    /// `average_updates`: the inflow flown after a series is the mean, over its last K
+    /// marched revolutions, of the inflow each of those geometries gives (the
+    /// influence coefficients are linear in the circulation, so their mean is that
+    /// phase average for any circulation), and it is then held.
+    #[test]
+    fn averaged_wake_flies_the_phase_averaged_inflow() {
+        let (n_sweeps, k_avg) = (12, 6);
+        let s = WakeSettings {
+            steps: 36,
+            turns: 2.0,
+            far_turns: 2.0,
+            scheme: Scheme::TimeMarching,
+            max_geometry_updates: n_sweeps,
+            geometry_tol: 1e-12,
+            average_updates: k_avg,
+            ..Default::default()
+        };
+        let radii: Vec<f64> = (0..30).map(|k| 0.05 + 0.95 * k as f64 / 29.0).collect();
+        let smp = samples(4, 36, &radii, |r| 0.036 * r * (1.0 - r).max(0.0).sqrt());
+        let free = Vector3::new(0.15, 0.0, -0.008);
+        let mut w = FreeWake::new(s, 4, 0.0).unwrap();
+        // The inflow each averaged geometry gives alone: its influence coefficients are
+        // the difference of the running sums.
+        let mut instants: Vec<Vec<f64>> = Vec::new();
+        let mut prev_sum: Option<[Vec<f64>; 4]> = None;
+        for _ in 0..=n_sweeps {
+            w.update(&smp, free, 0.04, 1.0).unwrap();
+            if w.ic_count == 0 {
+                continue;
+            }
+            let mut one = w.clone();
+            let blocks = [
+                &mut one.ic_tip,
+                &mut one.ic_nw,
+                &mut one.ic_far,
+                &mut one.ic_bound,
+            ];
+            for (k, ic) in blocks.into_iter().enumerate() {
+                for (c, v) in ic.iter_mut().enumerate() {
+                    *v = w.ic_sum[k][c] - prev_sum.as_ref().map_or(0.0, |p| p[k][c]);
+                }
+            }
+            instants.push(one.evaluate());
+            prev_sum = Some(w.ic_sum.clone());
+        }
+        assert_eq!(instants.len(), k_avg);
+        let (mut worst, mut spread, mut scale): (f64, f64, f64) = (0.0, 0.0, 0.0);
+        for (c, a) in w.evaluate().iter().enumerate() {
+            let mean = instants.iter().map(|l| l[c]).sum::<f64>() / k_avg as f64;
+            worst = worst.max((a - mean).abs());
+            spread = spread.max((instants[k_avg - 1][c] - mean).abs());
+            scale = scale.max(a.abs());
+        }
+        assert!(worst < 1e-12 * scale, "differs from the mean by {worst:e}");
+        // The mean is not the last instant: the wake moved over those revolutions.
+        // (Measured: 5.9e-4 at a largest inflow of 0.147.)
+        assert!(spread > 1e-3 * scale, "spread {spread:e} of {scale:e}");
+        // Held: no more updates, the averaged inflow stays.
+        let held = w.inflow_field().to_vec();
+        let u = w.update(&smp, free, 0.04, 1.0).unwrap();
+        assert!(!u.geometry_updated);
+        assert_eq!(w.inflow_field(), &held[..]);
     }
 
     #[test]
