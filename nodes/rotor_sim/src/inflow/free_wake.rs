@@ -286,6 +286,11 @@ pub struct FreeWake {
     /// geometries averaged so far in this series (`average_updates`), and their count.
     ic_sum: [Vec<f64>; 4],
     ic_count: usize,
+    /// An averaged series has ended: its mean is what the blades fly until the next
+    /// series' own mean is complete.
+    held_average: bool,
+    /// Scratch: the held mean while a later series computes its geometries' own.
+    ic_held: [Vec<f64>; 4],
 }
 
 /// RMS movements of the tip-vortex nodes in one geometry update, R.
@@ -413,6 +418,8 @@ impl FreeWake {
             sweeps_left: s.max_geometry_updates,
             ic_sum: Default::default(),
             ic_count: 0,
+            held_average: false,
+            ic_held: Default::default(),
             s,
         })
     }
@@ -852,9 +859,10 @@ impl FreeWake {
             self.peak_geom = (0..self.nb * self.n)
                 .map(|k| self.peak(k / self.n, k % self.n).0)
                 .collect();
-            self.influence_coefficients();
-            if self.started && self.sweeps_left < self.s.average_updates {
-                self.average_influence_coefficients();
+            if self.started && self.s.average_updates > 0 {
+                self.averaged_influence_coefficients();
+            } else {
+                self.influence_coefficients();
             }
             out.geometry_updated = true;
             self.updates += 1;
@@ -1148,6 +1156,52 @@ impl FreeWake {
                 }
             }
         }
+    }
+
+    /// The influence coefficients flown with `average_updates`: the current geometry's
+    /// join the series' sums in its last `average_updates` updates. In the first series
+    /// the blades fly the geometry's own, then the running mean; once a series has
+    /// ended, the next ones fly that held mean until their own is complete, so that a
+    /// new series (after a control step) moves the inflow once, by the change of the
+    /// mean, not by one instant of the wandering wake at its start.
+    fn averaged_influence_coefficients(&mut self) {
+        let in_window = self.sweeps_left < self.s.average_updates;
+        let ends = self.sweeps_left == 0 || self.geometry_settled;
+        if !self.held_average {
+            self.influence_coefficients();
+            if in_window {
+                self.average_influence_coefficients();
+            }
+            self.held_average = ends && self.ic_count > 0;
+            if self.held_average && self.ic_held[0].is_empty() {
+                // Sized once; its contents are overwritten before they are flown.
+                self.ic_held = [
+                    self.ic_tip.clone(),
+                    self.ic_nw.clone(),
+                    self.ic_far.clone(),
+                    self.ic_bound.clone(),
+                ];
+            }
+            return;
+        }
+        self.swap_held();
+        self.influence_coefficients();
+        if in_window {
+            self.average_influence_coefficients();
+        }
+        // At the end the new mean (or, settled before any was taken, the settled
+        // geometry's own) replaces the held one; until then the held one flies.
+        if !ends {
+            self.swap_held();
+        }
+    }
+
+    /// Exchanges the flown influence coefficients with the held mean's scratch.
+    fn swap_held(&mut self) {
+        std::mem::swap(&mut self.ic_tip, &mut self.ic_held[0]);
+        std::mem::swap(&mut self.ic_nw, &mut self.ic_held[1]);
+        std::mem::swap(&mut self.ic_far, &mut self.ic_held[2]);
+        std::mem::swap(&mut self.ic_bound, &mut self.ic_held[3]);
     }
 
     /// Adds the current geometry's influence coefficients to the series' sums and puts
@@ -1728,6 +1782,56 @@ mod tests {
         let u = w.update(&smp, free, 0.04, 1.0).unwrap();
         assert!(!u.geometry_updated);
         assert_eq!(w.inflow_field(), &held[..]);
+    }
+
+    /// A later averaged series (the circulation moved, as after a control step) flies
+    /// the held mean of the one before until its own mean is complete, then that.
+    #[test]
+    fn later_averaged_series_fly_the_held_mean_until_their_own() {
+        let (n_sweeps, k_avg) = (8, 4);
+        let s = WakeSettings {
+            steps: 36,
+            turns: 2.0,
+            far_turns: 2.0,
+            scheme: Scheme::TimeMarching,
+            max_geometry_updates: n_sweeps,
+            geometry_tol: 1e-12,
+            average_updates: k_avg,
+            ..Default::default()
+        };
+        let radii: Vec<f64> = (0..30).map(|k| 0.05 + 0.95 * k as f64 / 29.0).collect();
+        let gamma = |scale: f64| move |r: f64| scale * 0.036 * r * (1.0 - r).max(0.0).sqrt();
+        let free = Vector3::new(0.15, 0.0, -0.008);
+        let mut w = FreeWake::new(s, 4, 0.0).unwrap();
+        let first = samples(4, 36, &radii, gamma(1.0));
+        for _ in 0..=n_sweeps {
+            w.update(&first, free, 0.04, 1.0).unwrap();
+        }
+        assert!(w.held_average);
+        let held = w.clone();
+        // The flown inflow of `held`'s coefficients at w's circulation.
+        let with_held = |w: &FreeWake| {
+            let mut probe = held.clone();
+            probe.gamma = w.gamma.clone();
+            probe.evaluate()
+        };
+        let moved = samples(4, 36, &radii, gamma(1.5));
+        for u in 0..n_sweeps {
+            let up = w.update(&moved, free, 0.04, 1.0).unwrap();
+            assert!(up.geometry_updated, "update {u}");
+            if u + 1 < n_sweeps {
+                assert_eq!(w.evaluate(), with_held(&w), "update {u} flew its own");
+            }
+        }
+        // The series' own mean now, not the held one.
+        assert_ne!(w.evaluate(), with_held(&w));
+        let inv = 1.0 / w.ic_count as f64;
+        assert_eq!(w.ic_count, k_avg);
+        assert!(w
+            .ic_tip
+            .iter()
+            .zip(&w.ic_sum[0])
+            .all(|(c, s)| *c == s * inv));
     }
 
     #[test]
