@@ -72,8 +72,10 @@ rotor_sim:
         core_model: vatistas      # Vatistas n = 2
         kinematic_viscosity_m2_s: 1.46e-5  # Squire growth with Bhagwat-Leishman a1
         radial_panels: 15
-        scheme: relaxation        # not time_marching: at mu = 0.15 the marched wake never settles (first turn about 1.5e-2 R per revolution) and its circulation keeps re-starting the marching; relaxation holds an unsettled geometry after max_geometry_updates (README, "Models as built", the free wake)
-        geometry_tol: 1.0e-4      # RMS movement of the first turn's nodes per update, R: not reached at mu = 0.15 (about 6e-3 R), so the geometry is held after the cap
+        scheme: time_marching     # PC2B time marching (Bhagwat & Leishman 2001). At mu = 0.15 the marched wake has no periodic state (its lateral roll-up past the disk's edge wanders about 3e-2 R a revolution), so the inflow flown is its phase average (average_updates; README, the free wake)
+        max_geometry_updates: 60  # marched revolutions per series
+        average_updates: 40       # the inflow of the last 40 of them averaged (their influence coefficients), held until the next series' own mean: path-independent to 0.06% of the baseline sqrt(J_z), where the relaxation's hold moved 1.5%
+        geometry_tol: 1.0e-4      # RMS movement of the first turn's nodes per update, R: not reached at mu = 0.15, so every series runs its 60 revolutions
     run:
       max_revolutions: 2000       # every_step identification flies 8 perturbations before each step
     trim:
@@ -104,6 +106,7 @@ acf_controller:
       step_deg: 1.0
     settle:
       wake_geometry_tol: 1.0e-4   # z only from a settled wake geometry (rotor_sim's inflow.wake.geometry_tol)
+      max_revolutions: 100        # a response still unsettled after 100 revolutions is measured as the mean z of its last 10 (as paper_mu015_qs): on the phase-averaged wake a perturbation can end in a cycle of periodicity about 1e-5 that never meets settle.periodicity_tol
     limits:
       mode: auto_weight           # where u* of eq. 18 breaks a limit, raise W_u for the step until it fits (auto-weighting): an unconstrained optimum inside the flap authority, not a flap pinned on it
       delta_max_deg: 20.0         # above the paper's largest flap angle (about 15 deg, RFA at mu = 0.15)

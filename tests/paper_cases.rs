@@ -36,30 +36,30 @@ const KNOWN: &[Known] = &[
     },
     Known {
         id: "3-mu015",
-        measured: 0.935,
+        measured: 0.943,
         why: "baseline FHZ RFA/QS at mu 0.15 below the paper's ~1.5 (not resolution: 2-4%)",
     },
     Known {
         id: "5-qs",
         measured: 1.0,
-        why: "both QS optima need more than the 20 deg limit (23.7 and 24.6 deg \
+        why: "both QS optima need more than the 20 deg limit (23.3 and 24.6 deg \
               unconstrained), so auto-weighting ends both at it: which needs more is not shown",
     },
     Known {
         id: "6-qs",
-        measured: 2.29,
+        measured: 2.33,
         why: "flap power ratio mu 0.15/0.30 below the paper's ~10 (5-20 accepted)",
     },
     Known {
         id: "6-rfa",
-        measured: 2.86,
+        measured: 2.84,
         why: "flap power ratio mu 0.15/0.30 below the paper's ~10 (5-20 accepted)",
     },
     Known {
         id: "7",
-        measured: 0.854,
+        measured: 0.834,
         why: "both mu 0.15 flaps end at the 20 deg limit (auto-weighting); the QS one carries \
-              4.0 deg of 5/rev against 1.5 deg for RFA, and so more power",
+              4.5 deg of 5/rev against 2.4 deg for RFA, and so more power",
     },
 ];
 
