@@ -52,7 +52,7 @@ const KNOWN: &[Known] = &[
     },
     Known {
         id: "6-rfa",
-        measured: 2.84,
+        measured: 2.85,
         why: "flap power ratio mu 0.15/0.30 below the paper's ~10 (5-20 accepted)",
     },
     Known {

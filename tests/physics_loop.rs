@@ -263,3 +263,57 @@ fn rfa_free_wake_closed_loops_mu015_and_mu030() {
         power[1]
     );
 }
+
+/// The relaxation guard (`inflow.relaxation_guard`, on by default) on the rigid-blade
+/// RFA free-wake case at mu = 0.30: the relaxed inflow iteration has a slowly decaying
+/// period-2 mode there (the trim residual alternating 5.8e-4 / 1.7e-4 at revolution
+/// 20), which the guard halves the relaxation on, so the baseline settles about 20
+/// revolutions sooner (32 against 52, as measured), at the same fixed point.
+#[test]
+fn relaxation_guard_settles_the_mu030_rfa_free_wake_baseline_sooner() {
+    use acf_common::ParamValue;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("params/mu030_rfa_free_wake.yaml");
+    let baseline = |guard: bool| {
+        let ov = vec![
+            (
+                "rotor_sim".to_string(),
+                "inflow.relaxation_guard".to_string(),
+                ParamValue::Bool(guard),
+            ),
+            (
+                "rotor_sim".to_string(),
+                "run.max_revolutions".to_string(),
+                ParamValue::Integer(60),
+            ),
+        ];
+        let case = load_case(&path, &ov).unwrap();
+        let rec = run_closed_loop(&case, &mut |_| {});
+        // Stopped at run.max_revolutions, past the baseline: nothing else.
+        assert!(
+            rec.error
+                .as_deref()
+                .is_none_or(|e| e.contains("run.max_revolutions")),
+            "guard {guard}: {:?}",
+            rec.error
+        );
+        let s = summary_json(&case, &rec, 0.0, "test");
+        let at = s["history"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["phase"] == "baseline")
+            .and_then(|r| r["revolution"].as_u64())
+            .unwrap_or_else(|| panic!("guard {guard}: no baseline in 60 revolutions"));
+        (at, s["vibration"]["baseline_sqrt_jz"].as_f64().unwrap())
+    };
+    let (at_off, jz_off) = baseline(false);
+    let (at_on, jz_on) = baseline(true);
+    assert!(
+        at_on + 10 <= at_off,
+        "baseline at revolution {at_on} with the guard, {at_off} without"
+    );
+    assert!(
+        (jz_on - jz_off).abs() < 2e-4 * jz_off,
+        "baseline sqrt(J_z) {jz_on:e} with the guard, {jz_off:e} without"
+    );
+}

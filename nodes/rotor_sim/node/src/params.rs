@@ -275,6 +275,7 @@ fn table() -> Table<Target> {
     t.double("inflow.wake.geometry_tol", |c| &mut c.cfg.wake.geometry_tol, "free wake: geometry residual below which the geometry is settled: RMS movement per update of the tip-vortex nodes of the first turn of age, R").range(1e-8, 0.1);
     t.count("inflow.wake.threads", |c| &mut c.cfg.wake.threads, "free wake: worker threads of the Biot-Savart sums (0: one per core; results are bit-identical for any count)").int_range(0, 256);
     t.double("inflow.relaxation", |c| &mut c.cfg.solver.inflow_relaxation, "relaxation of the inflow update per revolution").range(0.05, 1.0);
+    t.flag("inflow.relaxation_guard", |c| &mut c.cfg.wake.relaxation_guard, "free wake: halve inflow.relaxation (to 1/8 of it at most) while the inflow update reverses itself undiminished on successive revolutions (a period-2 cycle of the relaxed iteration, whose fixed point does not depend on the relaxation); restored at each new flap command");
     t.choice("trim.mode", |c| &mut c.raw.trim_mode, TRIM_MODES, "trim: propulsive (eq. 4 unknowns), wind_tunnel (shaft angle set, thrust and zero hub moments, then held) or none (controls held)");
     t.double("trim.shaft_angle_deg", |c| &mut c.raw.shaft_angle_deg, "wind_tunnel trim: shaft angle alpha_s, deg, positive nose down (forward tilt)").range(-20.0, 20.0);
     t.double("trim.thrust_coefficient", |c| &mut c.raw.thrust_coefficient, "wind_tunnel trim: thrust coefficient target C_T = T / (rho pi R^2 (Omega R)^2); 0: C_W").range(0.0, 0.05);

@@ -266,10 +266,23 @@ impl RotorTask {
         let rev_period = 2.0 * PI / self.scaling.omega_rad_s;
         let wall0 = Instant::now();
         let mut timeout = self.run.lockstep_timeout_s;
+        let mut relaxation = self.rotor.inflow_relaxation();
         for _ in 0..self.run.max_revolutions {
             let rev = self.fly().map_err(TaskError::Model)?;
             let k = rev.result.revolution;
             port.publish(&rev).map_err(TaskError::Port)?;
+            let now = self.rotor.inflow_relaxation();
+            if now < relaxation {
+                port.log(
+                    Level::Info,
+                    &format!(
+                        "revolution {k}: the inflow update reversed itself undiminished twice \
+                         (a period-2 cycle of the relaxed iteration): inflow relaxation {now} \
+                         until the next flap command (inflow.relaxation_guard)"
+                    ),
+                );
+            }
+            relaxation = now;
             if self.run.realtime {
                 port.wait_until(wall0 + Duration::from_secs_f64(rev_period * (k + 1) as f64));
             }

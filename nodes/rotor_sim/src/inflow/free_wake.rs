@@ -84,6 +84,17 @@ pub const BIRTH_SECTORS: usize = 12;
 /// Default far-wake length, revolutions.
 const FAR_TURNS_DEFAULT: f64 = 4.0;
 
+/// Smallest factor the relaxation guard leaves on the inflow relaxation.
+pub const RELAXATION_FLOOR: f64 = 0.125;
+/// A reversal of the inflow step counts towards the guard only when the step is still
+/// this large somewhere (its largest component, like the inflow itself nondimensional
+/// on Omega R): below it the iteration has converged and rounding flips it.
+const FLIP_STEP_MIN: f64 = 1e-8;
+/// A reversal: successive steps at least this anti-parallel (cosine) ...
+const FLIP_COS: f64 = 0.5;
+/// ... and the later at least this fraction of the earlier in size (not decaying).
+const FLIP_RATIO: f64 = 0.8;
+
 /// How the tip-vortex geometry of eq. 1 is solved.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scheme {
@@ -166,6 +177,10 @@ pub struct WakeSettings {
     /// the wake does not settle to one periodic geometry (the lateral roll-up at low
     /// advance ratio), the inflow the blades fly is its mean, not one instant of it.
     pub average_updates: usize,
+    /// Halve the inflow relaxation (down to `RELAXATION_FLOOR` of it) while the relaxed
+    /// inflow iteration steps back and forth without decaying, a period-2 cycle; the
+    /// factor comes back at the next flap command (`reset_relaxation`).
+    pub relaxation_guard: bool,
 }
 
 impl Default for WakeSettings {
@@ -198,6 +213,7 @@ impl Default for WakeSettings {
             far_stride: 3,
             blend: 30f64.to_radians(),
             average_updates: 0,
+            relaxation_guard: true,
         }
     }
 }
@@ -291,6 +307,12 @@ pub struct FreeWake {
     held_average: bool,
     /// Scratch: the held mean while a later series computes its geometries' own.
     ic_held: [Vec<f64>; 4],
+    /// The factor on the inflow relaxation that the guard leaves (1 until a cycle).
+    relax_scale: f64,
+    /// Successive revolutions whose inflow step reversed the last one undiminished.
+    flips: u32,
+    /// The inflow step of the last update (`relaxation_guard`).
+    last_step: Vec<f64>,
 }
 
 /// RMS movements of the tip-vortex nodes in one geometry update, R.
@@ -320,6 +342,9 @@ pub struct WakeUpdate {
     pub geometry_updated: bool,
     /// Largest change of the induced inflow at a collocation point.
     pub inflow_change: f64,
+    /// The factor on the inflow relaxation of this update (1 unless the guard halved
+    /// it, `relaxation_guard`).
+    pub relaxation_scale: f64,
 }
 
 fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
@@ -420,6 +445,9 @@ impl FreeWake {
             ic_count: 0,
             held_average: false,
             ic_held: Default::default(),
+            relax_scale: 1.0,
+            flips: 0,
+            last_step: Vec::new(),
             s,
         })
     }
@@ -868,17 +896,72 @@ impl FreeWake {
             self.updates += 1;
         }
         let target = self.evaluate();
-        let w = if self.started { relax } else { 1.0 };
+        let w = if self.started {
+            relax * self.relax_scale
+        } else {
+            1.0
+        };
+        out.relaxation_scale = self.relax_scale;
         let mut change: f64 = 0.0;
+        let mut step = Vec::with_capacity(if self.s.relaxation_guard {
+            target.len()
+        } else {
+            0
+        });
         for (l, t) in self.induced.iter_mut().zip(&target) {
             let d = w * (t - *l);
             change = change.max(d.abs());
             *l += d;
+            if self.s.relaxation_guard {
+                step.push(d);
+            }
         }
         out.inflow_change = change;
+        if self.s.relaxation_guard {
+            self.guard_relaxation(step, self.started && !out.geometry_updated);
+        }
         self.lambda_mean = self.mean_inflow();
         self.started = true;
         Ok(out)
+    }
+
+    /// The relaxation guard after an update whose inflow step was `step`. The relaxed
+    /// iteration lambda <- lambda + w (IC Gamma(lambda) - lambda) has the same fixed
+    /// point for every w, but where its map has an eigenvalue below 1 - 2/w it flips
+    /// sign every revolution, and the wake's nonlinearity can hold that flip as a
+    /// period-2 cycle (`paper_mu015_rfa` at inflow.relaxation 0.6, one identification
+    /// perturbation: the inflow at a root collocation point stepping +-4.4e-4 every
+    /// revolution, the periodicity residual held at 1.1e-5 for 100 revolutions; at 0.5
+    /// it settles). Two successive reversals of the step, each undiminished, halve w
+    /// for the rest of the flap command. Only on a held geometry (`quiet`): while the
+    /// geometry moves, the step follows it.
+    fn guard_relaxation(&mut self, step: Vec<f64>, quiet: bool) {
+        let prev = std::mem::replace(&mut self.last_step, step);
+        let d = &self.last_step;
+        let n1 = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let n0 = prev.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let big = d.iter().fold(0.0f64, |m, x| m.max(x.abs())) > FLIP_STEP_MIN;
+        let flip = quiet
+            && big
+            && prev.len() == d.len()
+            && n1 >= FLIP_RATIO * n0
+            && d.iter().zip(&prev).map(|(a, b)| a * b).sum::<f64>() < -FLIP_COS * n1 * n0;
+        self.flips = if flip { self.flips + 1 } else { 0 };
+        if self.flips >= 2 && self.relax_scale > RELAXATION_FLOOR {
+            self.relax_scale *= 0.5;
+            self.flips = 0;
+        }
+    }
+
+    /// Restores the full inflow relaxation (at a new flap command: a new problem).
+    pub fn reset_relaxation(&mut self) {
+        self.relax_scale = 1.0;
+        self.flips = 0;
+    }
+
+    /// The factor the relaxation guard leaves on the inflow relaxation.
+    pub fn relaxation_scale(&self) -> f64 {
+        self.relax_scale
     }
 
     /// The first geometry: eq. 1 with the distortion of a uniform descent at the
@@ -1720,13 +1803,10 @@ mod tests {
         assert_eq!(w.geometry_residual_over_disk(), disk[39]);
     }
 
-    /// `average_updates`: the inflow flown after a series is the mean, over its last K
-    /// marched revolutions, of the inflow each of those geometries gives (the
-    /// influence coefficients are linear in the circulation, so their mean is that
-    /// phase average for any circulation), and it is then held.
-    #[test]
-    fn averaged_wake_flies_the_phase_averaged_inflow() {
-        let (n_sweeps, k_avg) = (12, 6);
+    /// A 4-bladed marched wake at mu = 0.15 (10 deg, 2 turns) whose series are
+    /// `n_sweeps` revolutions with the last `k_avg` averaged; the blade radii and the
+    /// free stream its samples take.
+    fn averaged_wake(n_sweeps: usize, k_avg: usize) -> (FreeWake, Vec<f64>, Vector3<f64>) {
         let s = WakeSettings {
             steps: 36,
             turns: 2.0,
@@ -1738,9 +1818,19 @@ mod tests {
             ..Default::default()
         };
         let radii: Vec<f64> = (0..30).map(|k| 0.05 + 0.95 * k as f64 / 29.0).collect();
-        let smp = samples(4, 36, &radii, |r| 0.036 * r * (1.0 - r).max(0.0).sqrt());
         let free = Vector3::new(0.15, 0.0, -0.008);
-        let mut w = FreeWake::new(s, 4, 0.0).unwrap();
+        (FreeWake::new(s, 4, 0.0).unwrap(), radii, free)
+    }
+
+    /// `average_updates`: the inflow flown after a series is the mean, over its last K
+    /// marched revolutions, of the inflow each of those geometries gives (the
+    /// influence coefficients are linear in the circulation, so their mean is that
+    /// phase average for any circulation), and it is then held.
+    #[test]
+    fn averaged_wake_flies_the_phase_averaged_inflow() {
+        let (n_sweeps, k_avg) = (12, 6);
+        let (mut w, radii, free) = averaged_wake(n_sweeps, k_avg);
+        let smp = samples(4, 36, &radii, |r| 0.036 * r * (1.0 - r).max(0.0).sqrt());
         // The inflow each averaged geometry gives alone: its influence coefficients are
         // the difference of the running sums.
         let mut instants: Vec<Vec<f64>> = Vec::new();
@@ -1784,25 +1874,61 @@ mod tests {
         assert_eq!(w.inflow_field(), &held[..]);
     }
 
+    /// The relaxation guard halves the inflow relaxation on a held period-2 cycle of the
+    /// inflow step (two undiminished reversals), never on a decaying alternation, a
+    /// converged one, or while the geometry moves; at most to the floor; and a new flap
+    /// command restores it.
+    #[test]
+    fn relaxation_guard_halves_only_a_held_cycle() {
+        let s = WakeSettings {
+            steps: 36,
+            ..Default::default()
+        };
+        let mut w = FreeWake::new(s, 4, 0.0).unwrap();
+        let cycle = |k: usize, a: f64| {
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            (0..40)
+                .map(|i| sign * a * (1.0 + 0.01 * i as f64))
+                .collect::<Vec<_>>()
+        };
+        // Decaying by 0.6 a revolution: the iteration converges by itself.
+        for k in 0..20 {
+            w.guard_relaxation(cycle(k, 1e-3 * 0.6f64.powi(k as i32)), true);
+        }
+        assert_eq!(w.relaxation_scale(), 1.0);
+        // Held, but the geometry moving: the step follows the geometry.
+        for k in 0..20 {
+            w.guard_relaxation(cycle(k, 4e-4), false);
+        }
+        assert_eq!(w.relaxation_scale(), 1.0);
+        // Held, below the converged size: rounding.
+        for k in 0..20 {
+            w.guard_relaxation(cycle(k, 1e-10), true);
+        }
+        assert_eq!(w.relaxation_scale(), 1.0);
+        // Held at 4.4e-4, as paper_mu015_rfa's cycle (after a step of the same sign,
+        // no reversal): halved at the second reversal.
+        w.guard_relaxation(cycle(0, 4.4e-4), true);
+        w.guard_relaxation(cycle(0, 4.4e-4), true);
+        w.guard_relaxation(cycle(1, 4.4e-4), true);
+        assert_eq!(w.relaxation_scale(), 1.0);
+        w.guard_relaxation(cycle(2, 4.4e-4), true);
+        assert_eq!(w.relaxation_scale(), 0.5);
+        for k in 3..40 {
+            w.guard_relaxation(cycle(k, 4.4e-4), true);
+        }
+        assert_eq!(w.relaxation_scale(), RELAXATION_FLOOR);
+        w.reset_relaxation();
+        assert_eq!(w.relaxation_scale(), 1.0);
+    }
+
     /// A later averaged series (the circulation moved, as after a control step) flies
     /// the held mean of the one before until its own mean is complete, then that.
     #[test]
     fn later_averaged_series_fly_the_held_mean_until_their_own() {
         let (n_sweeps, k_avg) = (8, 4);
-        let s = WakeSettings {
-            steps: 36,
-            turns: 2.0,
-            far_turns: 2.0,
-            scheme: Scheme::TimeMarching,
-            max_geometry_updates: n_sweeps,
-            geometry_tol: 1e-12,
-            average_updates: k_avg,
-            ..Default::default()
-        };
-        let radii: Vec<f64> = (0..30).map(|k| 0.05 + 0.95 * k as f64 / 29.0).collect();
+        let (mut w, radii, free) = averaged_wake(n_sweeps, k_avg);
         let gamma = |scale: f64| move |r: f64| scale * 0.036 * r * (1.0 - r).max(0.0).sqrt();
-        let free = Vector3::new(0.15, 0.0, -0.008);
-        let mut w = FreeWake::new(s, 4, 0.0).unwrap();
         let first = samples(4, 36, &radii, gamma(1.0));
         for _ in 0..=n_sweeps {
             w.update(&first, free, 0.04, 1.0).unwrap();

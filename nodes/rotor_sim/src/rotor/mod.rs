@@ -179,6 +179,17 @@ impl Rotor {
         self.revolution
     }
 
+    /// The inflow relaxation the next boundary update takes: `inflow.relaxation`, or
+    /// less while the free wake's relaxation guard has halved it.
+    pub fn inflow_relaxation(&self) -> f64 {
+        let scale = self
+            .inflow
+            .wake
+            .as_ref()
+            .map_or(1.0, |w| w.relaxation_scale());
+        self.cfg.solver.inflow_relaxation * scale
+    }
+
     /// Trim variables for the next revolution.
     pub fn trim(&self) -> TrimVars {
         self.autopilot.q
@@ -354,6 +365,13 @@ impl Rotor {
             self.cfg.flap.blend_steps as f64 * self.dt()
         };
         let blended = self.flap.start_revolution(self.time(k, 0), blend);
+        if blended {
+            // A new flap command is a new problem for the inflow iteration: the full
+            // relaxation again (`inflow.relaxation_guard`).
+            if let Some(w) = self.inflow.wake.as_mut() {
+                w.reset_relaxation();
+            }
+        }
         let v = self.heli.free_stream(&self.autopilot.q);
         let mut res = self.new_result(k);
         let mut collocation = None;
