@@ -895,34 +895,38 @@ impl FreeWake {
             out.geometry_updated = true;
             self.updates += 1;
         }
+        out.relaxation_scale = self.relax_scale;
+        out.inflow_change = self.relax_inflow(relax, out.geometry_updated);
+        self.lambda_mean = self.mean_inflow();
+        self.started = true;
+        Ok(out)
+    }
+
+    /// The inflow towards the field of the current circulation, relaxed by `relax`
+    /// (times the guard's factor; at once for the first field), then the guard;
+    /// returns the largest change at a collocation point.
+    fn relax_inflow(&mut self, relax: f64, geometry_updated: bool) -> f64 {
         let target = self.evaluate();
         let w = if self.started {
             relax * self.relax_scale
         } else {
             1.0
         };
-        out.relaxation_scale = self.relax_scale;
+        let guard = self.s.relaxation_guard;
         let mut change: f64 = 0.0;
-        let mut step = Vec::with_capacity(if self.s.relaxation_guard {
-            target.len()
-        } else {
-            0
-        });
+        let mut step = Vec::with_capacity(if guard { target.len() } else { 0 });
         for (l, t) in self.induced.iter_mut().zip(&target) {
             let d = w * (t - *l);
             change = change.max(d.abs());
             *l += d;
-            if self.s.relaxation_guard {
+            if guard {
                 step.push(d);
             }
         }
-        out.inflow_change = change;
-        if self.s.relaxation_guard {
-            self.guard_relaxation(step, self.started && !out.geometry_updated);
+        if guard {
+            self.guard_relaxation(step, self.started && !geometry_updated);
         }
-        self.lambda_mean = self.mean_inflow();
-        self.started = true;
-        Ok(out)
+        change
     }
 
     /// The relaxation guard after an update whose inflow step was `step`. The relaxed
