@@ -29,6 +29,26 @@ pub struct RevolutionRecord {
     pub wake_geometry_residual: f64,
 }
 
+/// One flap input flown: a baseline, an identification perturbation, a control step
+/// (`MessageRecord::responses`).
+#[derive(Clone, Debug)]
+pub struct Response<'a> {
+    /// First revolution flown with it.
+    pub revolution: u64,
+    /// Revolutions flown with it.
+    pub revolutions: u64,
+    /// The controller's phase after its first revolution (wait_settle, identify,
+    /// control, ...).
+    pub phase: String,
+    /// The controller step then.
+    pub step: u32,
+    /// Its last revolution passed the controller's settle tests (false: measured
+    /// unsettled after `settle.max_revolutions`, or the run ended on it).
+    pub settled: bool,
+    /// The status whose u it is (None: u = 0 before any status).
+    u_from: Option<&'a ControllerStatus>,
+}
+
 /// The residuals of one RevolutionSamples.
 #[derive(Clone, Copy, Debug, Default)]
 struct SampleResiduals {
@@ -186,6 +206,43 @@ impl MessageRecord {
                         .is_some_and(|h| !acf_controller::residuals_settled(p, &h.residuals))
             })
             .count() as u32
+    }
+
+    /// Each flap input u the loop flew, in order: the revolutions it was flown for and
+    /// how its last one ended (`Response`). Revolution k flies the u of the status of
+    /// k - 1 (u = 0 for the first).
+    pub fn responses(&self, p: &acf_controller::ControllerParams) -> Vec<Response<'_>> {
+        let mut out: Vec<Response> = Vec::new();
+        let mut flown: Option<&ControllerStatus> = None;
+        for (k, st) in &self.statuses {
+            let same = |a: Option<&ControllerStatus>, b: Option<&ControllerStatus>| match (a, b) {
+                (Some(a), Some(b)) => a.cos_rad == b.cos_rad && a.sin_rad == b.sin_rad,
+                (None, None) => true,
+                (Some(x), None) | (None, Some(x)) => {
+                    x.cos_rad.iter().chain(&x.sin_rad).all(|v| *v == 0.0)
+                }
+            };
+            let settled = self
+                .harmonics
+                .get(k)
+                .is_some_and(|h| acf_controller::residuals_settled(p, &h.residuals));
+            match out.last_mut() {
+                Some(r) if same(flown, r.u_from) => {
+                    r.revolutions += 1;
+                    r.settled = settled;
+                }
+                _ => out.push(Response {
+                    revolution: *k,
+                    revolutions: 1,
+                    phase: st.phase.clone(),
+                    step: st.step,
+                    settled,
+                    u_from: flown,
+                }),
+            }
+            flown = Some(st);
+        }
+        out
     }
 
     /// The last controller status.

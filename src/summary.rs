@@ -111,7 +111,8 @@ pub fn summary_json(case: &Case, rec: &MessageRecord, wall_time_s: f64, git: &st
                        },
                        "w_u_flown": rec.last_status().and_then(|s| s.weights.get(1).copied()).unwrap_or(case.controller.w_u),
                        "unsettled_measurements": rec.unsettled_measurements(&case.controller),
-                       "revolutions_by_phase": revolutions_by_phase(rec)},
+                       "revolutions_by_phase": revolutions_by_phase(rec),
+                       "responses": responses_json(rec, &case.controller)},
         "blades": nb,
         "rigid_blade": if blade_model == "rigid" { matching } else { None },
         "elastic_blade": elastic_blade_json(case),
@@ -244,7 +245,6 @@ fn flap_power(case: &Case, rec: &MessageRecord) -> (f64, Value, Value) {
     }
 }
 
-/// The per-revolution history: phase, step, sqrt(J_z) and residuals.
 /// How many revolutions the controller spent in each phase (the phase its status gave
 /// after each revolution): where a closed loop's revolutions go.
 fn revolutions_by_phase(rec: &MessageRecord) -> Value {
@@ -256,6 +256,20 @@ fn revolutions_by_phase(rec: &MessageRecord) -> Value {
     Value::Object(by)
 }
 
+/// Each flap input flown (the baseline, every identification perturbation, every
+/// control step) with the revolutions it took to settle: where a phase's revolutions
+/// go.
+fn responses_json(rec: &MessageRecord, p: &acf_controller::ControllerParams) -> Vec<Value> {
+    rec.responses(p)
+        .iter()
+        .map(|r| {
+            json!({"revolution": r.revolution, "revolutions": r.revolutions, "phase": r.phase,
+                        "step": r.step, "settled": r.settled})
+        })
+        .collect()
+}
+
+/// The per-revolution history: phase, step, sqrt(J_z) and residuals.
 fn history_json(rec: &MessageRecord) -> Vec<Value> {
     rec.history()
         .iter()

@@ -98,6 +98,29 @@ fn closed_loop_mu030_converges_and_is_deterministic() {
         peak <= case.controller.delta_max.to_degrees() * 1.001,
         "peak flap {peak} deg"
     );
+    // Where the revolutions went: one response per flap input flown (the baseline,
+    // each identification perturbation, each control step), together the whole run,
+    // each ended by the settle tests; the perturbations come 2 per flap harmonic.
+    let responses = sa["controller"]["responses"].as_array().unwrap();
+    let total: u64 = responses
+        .iter()
+        .map(|r| r["revolutions"].as_u64().unwrap())
+        .sum();
+    assert_eq!(total, sa["history"].as_array().unwrap().len() as u64);
+    assert_eq!(responses[0]["phase"], "wait_settle");
+    assert!(
+        responses.iter().all(|r| r["settled"] == true),
+        "{responses:?}"
+    );
+    let perturbations = responses
+        .iter()
+        .filter(|r| r["phase"] == "identify")
+        .count();
+    let inputs = 2 * case.controller.harmonics.len();
+    assert!(
+        perturbations > 0 && perturbations % inputs == 0,
+        "{perturbations} perturbations for {inputs} inputs"
+    );
     let b = run_closed_loop(&case, &mut |_| {});
     let sb = summary_json(&case, &b, 0.0, "test");
     assert_eq!(sa, sb, "two runs differ");
