@@ -342,9 +342,6 @@ pub struct WakeUpdate {
     pub geometry_updated: bool,
     /// Largest change of the induced inflow at a collocation point.
     pub inflow_change: f64,
-    /// The factor on the inflow relaxation of this update (1 unless the guard halved
-    /// it, `relaxation_guard`).
-    pub relaxation_scale: f64,
 }
 
 fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
@@ -895,7 +892,6 @@ impl FreeWake {
             out.geometry_updated = true;
             self.updates += 1;
         }
-        out.relaxation_scale = self.relax_scale;
         out.inflow_change = self.relax_inflow(relax, out.geometry_updated);
         self.lambda_mean = self.mean_inflow();
         self.started = true;
